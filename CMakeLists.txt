@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(closure_lod VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+option(CLOSURE_LOD_SANITIZE "Build with ASan and UBSan" OFF)
+option(CLOSURE_LOD_WERROR "Treat warnings as errors" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(Dependencies)
+
+add_compile_options(-Wall -Wextra)
+if(CLOSURE_LOD_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(CLOSURE_LOD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Every stage is one static library made of the .cpp files in its folder, so adding
+# a file needs no CMake edit. Dependencies run downwards in the pipeline order.
+function(cl_stage name dir)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${dir}/*.cpp)
+  if(NOT _src)  # a stage folder that has no sources yet
+    set(_src ${CMAKE_BINARY_DIR}/generated/empty_${name}.cpp)
+    file(WRITE ${_src} "// empty stage\n")
+  endif()
+  add_library(${name} STATIC ${_src})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(${name} PUBLIC ${ARGN})
+endfunction()
+
+# The closure catalog is data; it is compiled in so the binary is self-contained.
+set(CL_CATALOG_JSON ${CMAKE_SOURCE_DIR}/closures/catalog.json)
+set(CL_CATALOG_CPP ${CMAKE_BINARY_DIR}/generated/catalog_data.cpp)
+add_custom_command(
+  OUTPUT ${CL_CATALOG_CPP}
+  COMMAND ${CMAKE_COMMAND} -DIN=${CL_CATALOG_JSON} -DOUT=${CL_CATALOG_CPP} -P ${CMAKE_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${CL_CATALOG_JSON} ${CMAKE_SOURCE_DIR}/cmake/embed_text.cmake)
+
+cl_stage(cl_core core fmt::fmt)
+cl_stage(cl_algebra algebra cl_core nlohmann_json::nlohmann_json)
+target_sources(cl_algebra PRIVATE ${CL_CATALOG_CPP})
+cl_stage(cl_frontend frontend cl_algebra pugixml::pugixml)
+cl_stage(cl_emit emit cl_algebra nlohmann_json::nlohmann_json)
+cl_stage(cl_rewrite rewrite cl_algebra cl_emit)
+cl_stage(cl_eval eval cl_algebra OpenImageIO::OpenImageIO PkgConfig::OCIO TBB::tbb)
+cl_stage(cl_bake bake cl_eval)
+cl_stage(cl_render render cl_eval embree tinyobjloader::tinyobjloader)
+
+file(GLOB CL_CLI_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(closure-lod ${CL_CLI_SRC})
+target_link_libraries(closure-lod PRIVATE cl_frontend cl_emit cl_rewrite cl_bake cl_render CLI11::CLI11)
+
+target_compile_definitions(cl_core PUBLIC
+  CL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  CL_RULES_DIR="${CMAKE_SOURCE_DIR}/rules")
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,78 @@
+#pragma once
+// The batched evaluator of the function graph, shared by the baker and the tracer.
+// CONTRACT (written by the lead; the eval stage implements it, the render stage uses it).
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "algebra/material.h"
+
+namespace cl::eval {
+
+// Structure-of-arrays inputs for n shading points. A null pointer means "all zero"
+// (for N a null pointer means (0,0,1)). Triples are three separate arrays x, y, z.
+struct Inputs {
+    size_t n = 0;
+    const float* u = nullptr;
+    const float* v = nullptr;
+    const float* P[3] = {nullptr, nullptr, nullptr};
+    const float* N[3] = {nullptr, nullptr, nullptr};
+    const float* Ng[3] = {nullptr, nullptr, nullptr};
+    const float* I[3] = {nullptr, nullptr, nullptr};
+    const float* dPdu[3] = {nullptr, nullptr, nullptr};
+    const float* dPdv[3] = {nullptr, nullptr, nullptr};
+    float time = 0.0f;
+};
+
+class TextureCache;  // wraps one OIIO TextureSystem per process (texture.h)
+
+// Options of a compiled program.
+struct CompileOptions {
+    // Roots where texture() file names may resolve. Empty: the shader's folder and
+    // the current folder. A name that escapes every root (../) is an error.
+    std::vector<std::string> texture_roots;
+    TextureCache* textures = nullptr;  // null: the process-wide cache
+};
+
+// A linear register program compiled from the function terms that `roots` depend
+// on. Each root becomes an output with 1 (int/float) or 3 (triple) channels.
+class Program {
+public:
+    // Throws std::runtime_error with a "file:line:col: ..." message for an
+    // unsupported built-in, a closure root, or a texture that cannot be opened.
+    static Program compile(const Material& m, std::span<const TermId> roots, const CompileOptions& opt = {});
+    size_t root_count() const;
+    int root_channels(size_t i) const;  // 1 or 3
+    ~Program();
+    Program(Program&&) noexcept;
+    Program& operator=(Program&&) noexcept;
+
+    struct Impl;
+    Impl* impl() const { return impl_.get(); }
+
+private:
+    Program();
+    std::unique_ptr<Impl> impl_;
+};
+
+// Per-thread scratch; reusing one across calls avoids allocation.
+class Evaluator {
+public:
+    Evaluator();
+    ~Evaluator();
+    // Evaluates all roots at in.n points. out[i][c] points to in.n floats for
+    // channel c of root i (c < root_channels(i)). Inputs larger than the internal
+    // batch size are processed in chunks. Results are never NaN: NaN becomes 0 and
+    // +-Inf is clamped to +-FLT_MAX, counted in nonfinite_count().
+    void run(const Program& p, const Inputs& in, std::span<float* const[3]> out);
+    size_t nonfinite_count() const { return nonfinite_; }
+
+private:
+    struct Scratch;
+    std::unique_ptr<Scratch> s_;
+    size_t nonfinite_ = 0;
+};
+
+}  // namespace cl::eval
