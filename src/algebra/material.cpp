@@ -1,0 +1,440 @@
+#include "algebra/material.h"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+
+#include "algebra/fold.h"
+
+namespace cl {
+
+const char* op_name(Op op) {
+    switch (op) {
+        case Op::Const: return "const";
+        case Op::Global: return "global";
+        case Op::Param: return "param";
+        case Op::Call: return "call";
+        case Op::Closure: return "closure";
+        case Op::Scale: return "scale";
+        case Op::Sum: return "sum";
+        case Op::Layer: return "layer";
+    }
+    return "?";
+}
+
+namespace {
+
+inline uint64_t mix64(uint64_t h, uint64_t v) {
+    h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+    return h;
+}
+
+inline uint32_t fbits(float f) { return std::bit_cast<uint32_t>(f); }
+
+uint64_t hash_key(Op op, Type type, int32_t ival, const float f[3], std::span<const TermId> kids) {
+    uint64_t h = (uint64_t(op) << 8) | uint64_t(type);
+    h = mix64(h, uint32_t(ival));
+    h = mix64(h, (uint64_t(fbits(f[0])) << 32) | fbits(f[1]));
+    h = mix64(h, fbits(f[2]));
+    for (TermId k : kids) h = mix64(h, k);
+    h ^= h >> 29;
+    h *= 0xbf58476d1ce4e5b9ull;
+    h ^= h >> 32;
+    return h;
+}
+
+// Sort key of a canonical summand's base: catalog closures by catalog id, then layers.
+struct SummandKey {
+    uint32_t group, closure, id;
+    auto operator<=>(const SummandKey&) const = default;
+};
+
+}  // namespace
+
+Material::Material(const Catalog& catalog) : catalog_(&catalog) {
+    terms_.reserve(256);
+    kids_.reserve(512);
+    table_.assign(512, kNoTerm);
+    null_ = intern(Op::Sum, Type::Closure, 0, nullptr, {});
+}
+
+TermId Material::intern(Op op, Type type, int32_t ival, const float fin[3], std::span<const TermId> kid_ids,
+                        SourceLoc loc) {
+    float f[3] = {0, 0, 0};
+    if (fin) {
+        // -0 and +0 are the same constant; keep hash-consing from telling them apart.
+        for (int i = 0; i < 3; ++i) f[i] = fin[i] == 0.0f ? 0.0f : fin[i];
+    }
+    uint64_t h = hash_key(op, type, ival, f, kid_ids);
+    size_t mask = table_.size() - 1;
+    size_t slot = h & mask;
+    while (table_[slot] != kNoTerm) {
+        const Term& t = terms_[table_[slot]];
+        if (t.op == op && t.type == type && t.ival == ival && fbits(t.f[0]) == fbits(f[0]) &&
+            fbits(t.f[1]) == fbits(f[1]) && fbits(t.f[2]) == fbits(f[2]) && t.nkids == kid_ids.size() &&
+            std::equal(kid_ids.begin(), kid_ids.end(), kids_.begin() + t.kids_begin))
+            return table_[slot];
+        slot = (slot + 1) & mask;
+    }
+    Term t;
+    t.op = op;
+    t.type = type;
+    t.nkids = static_cast<uint16_t>(kid_ids.size());
+    t.kids_begin = static_cast<uint32_t>(kids_.size());
+    t.ival = ival;
+    std::memcpy(t.f, f, sizeof f);
+    t.loc = loc;
+    kids_.insert(kids_.end(), kid_ids.begin(), kid_ids.end());
+    TermId id = static_cast<TermId>(terms_.size());
+    terms_.push_back(t);
+    table_[slot] = id;
+    if (++table_count_ * 2 > table_.size()) {
+        // Grow and re-insert; the hash only depends on the stored key.
+        std::vector<TermId> old(table_.size() * 2, kNoTerm);
+        table_.swap(old);
+        mask = table_.size() - 1;
+        for (TermId e : old) {
+            if (e == kNoTerm) continue;
+            const Term& x = terms_[e];
+            size_t s = hash_key(x.op, x.type, x.ival, x.f, kids(e)) & mask;
+            while (table_[s] != kNoTerm) s = (s + 1) & mask;
+            table_[s] = e;
+        }
+    }
+    return id;
+}
+
+// ---- constants and leaves ----------------------------------------------------
+
+TermId Material::const_int(int v, SourceLoc loc) { return intern(Op::Const, Type::Int, v, nullptr, {}, loc); }
+
+TermId Material::const_float(float v, SourceLoc loc) {
+    float f[3] = {v, v, v};
+    return intern(Op::Const, Type::Float, 0, f, {}, loc);
+}
+
+TermId Material::const_triple(Type t, float x, float y, float z, SourceLoc loc) {
+    float f[3] = {x, y, z};
+    return intern(Op::Const, t, 0, f, {}, loc);
+}
+
+TermId Material::const_string(std::string_view s, SourceLoc loc) {
+    return intern(Op::Const, Type::String, static_cast<int32_t>(intern_string(s)), nullptr, {}, loc);
+}
+
+TermId Material::global(GlobalId g, SourceLoc loc) {
+    return intern(Op::Global, global_type(g), static_cast<int32_t>(g), nullptr, {}, loc);
+}
+
+TermId Material::param(uint32_t index, SourceLoc loc) {
+    Type t = index < params.size() ? params[index].type : Type::Float;
+    return intern(Op::Param, t, static_cast<int32_t>(index), nullptr, {}, loc);
+}
+
+bool Material::const_value(TermId id, float out[3]) const {
+    const Term& t = terms_[id];
+    if (t.op != Op::Const) return false;
+    if (t.type == Type::Int) {
+        out[0] = out[1] = out[2] = static_cast<float>(t.ival);
+        return true;
+    }
+    if (t.type == Type::Float || is_triple(t.type)) {
+        for (int i = 0; i < 3; ++i) out[i] = is_triple(t.type) ? t.f[i] : t.f[0];
+        return true;
+    }
+    return false;
+}
+
+bool Material::is_const_zero(TermId id) const {
+    float v[3];
+    return const_value(id, v) && v[0] == 0 && v[1] == 0 && v[2] == 0;
+}
+
+bool Material::is_const_one(TermId id) const {
+    float v[3];
+    return const_value(id, v) && v[0] == 1 && v[1] == 1 && v[2] == 1;
+}
+
+// ---- function graph ----------------------------------------------------------
+
+TermId Material::convert(TermId x, Type t, SourceLoc loc) {
+    Type from = terms_[x].type;
+    if (from == t) return x;
+    return call(Fn::Cast, t, {x}, loc);
+}
+
+TermId Material::component(TermId x, int i, SourceLoc loc) {
+    const Term& t = terms_[x];
+    if (!is_triple(t.type)) return x;
+    if (t.op == Op::Const) return const_float(t.f[i], loc);
+    if (t.op == Op::Call && t.fn() == Fn::MakeTriple) return kid(x, i);
+    if (t.op == Op::Call && t.fn() == Fn::Cast && !is_triple(terms_[kid(x, 0)].type))
+        return convert(kid(x, 0), Type::Float, loc);
+    return call(Fn::Comp, Type::Float, {x, const_int(i)}, loc);
+}
+
+TermId Material::call(Fn fn, Type result, std::span<const TermId> args, SourceLoc loc) {
+    const BuiltinInfo& info = builtin_info(fn);
+    if (info.foldable) {
+        bool all_const = true;
+        for (TermId a : args)
+            if (terms_[a].op != Op::Const) { all_const = false; break; }
+        if (all_const && !args.empty()) {
+            TermId folded = fold(fn, result, args, loc);
+            if (folded != kNoTerm) return folded;
+        }
+    }
+    // Algebraic identities that keep the result type. x*0 -> 0 assumes finite x, as
+    // OSL's own optimiser does; a NaN-producing x would otherwise poison weights.
+    auto same = [&](TermId x) { return terms_[x].type == result ? x : convert(x, result, loc); };
+    if (args.size() == 2 && is_numeric(result) && result != Type::Int) {
+        TermId a = args[0], b = args[1];
+        switch (fn) {
+            case Fn::Add:
+                if (is_const_zero(b)) return same(a);
+                if (is_const_zero(a)) return same(b);
+                break;
+            case Fn::Sub:
+                if (is_const_zero(b)) return same(a);
+                break;
+            case Fn::Mul:
+                if (is_const_one(b)) return same(a);
+                if (is_const_one(a)) return same(b);
+                if (is_const_zero(a) || is_const_zero(b))
+                    return is_triple(result) ? const_triple(result, 0, 0, 0, loc) : const_float(0, loc);
+                break;
+            case Fn::Div:
+                if (is_const_one(b)) return same(a);
+                break;
+            default: break;
+        }
+    }
+    if (fn == Fn::Select && args.size() == 3) {
+        float c[3];
+        if (const_value(args[0], c)) return same(c[0] != 0 ? args[1] : args[2]);
+        if (args[1] == args[2]) return same(args[1]);
+    }
+    if (fn == Fn::Neg && args.size() == 1) {
+        const Term& t = terms_[args[0]];
+        if (t.op == Op::Call && t.fn() == Fn::Neg) return same(kid(args[0], 0));
+    }
+    if (fn == Fn::Cast && args.size() == 1) {
+        const Term& t = terms_[args[0]];
+        if (t.type == result) return args[0];
+        // cast(cast(x)) between triple kinds or from a scalar: cast x directly.
+        if (t.op == Op::Call && t.fn() == Fn::Cast && is_triple(result) && is_triple(t.type))
+            return call(Fn::Cast, result, {kid(args[0], 0)}, loc);
+    }
+    return intern(Op::Call, result, static_cast<int32_t>(fn), nullptr, args, loc);
+}
+
+TermId Material::apply(Fn fn, std::span<const TermId> args, SourceLoc loc) {
+    std::vector<Type> types;
+    types.reserve(args.size());
+    for (TermId a : args) types.push_back(terms_[a].type);
+    const BuiltinInfo& info = builtin_info(fn);
+    Type result;
+    bool promote = false;
+    switch (fn) {
+        case Fn::Select:
+            result = widest_type(std::span<const Type>(types).subspan(1));
+            promote = true;
+            break;
+        case Fn::Eq: case Fn::Ne: case Fn::Lt: case Fn::Le: case Fn::Gt: case Fn::Ge:
+            result = Type::Int;
+            promote = true;
+            break;
+        default:
+            result = builtin_result_type(fn, types);
+            promote = info.result == ResultRule::Widest;
+            break;
+    }
+    if (!promote) return call(fn, result, args, loc);
+    Type target = fn == Fn::Eq || fn == Fn::Ne || fn == Fn::Lt || fn == Fn::Le || fn == Fn::Gt || fn == Fn::Ge
+                      ? widest_type(types)
+                      : result;
+    std::vector<TermId> conv(args.begin(), args.end());
+    size_t first = fn == Fn::Select ? 1 : 0;
+    for (size_t i = first; i < conv.size(); ++i) {
+        Type t = terms_[conv[i]].type;
+        if (!is_numeric(t) || t == target) continue;
+        // Triple-kind mismatches (point - point) stay; only widen scalars and ints.
+        if (is_triple(t) && is_triple(target)) continue;
+        if (t == Type::Int && target == Type::Int) continue;
+        conv[i] = convert(conv[i], target, loc);
+    }
+    return call(fn, result, conv, loc);
+}
+
+TermId Material::fold(Fn fn, Type result, std::span<const TermId> args, SourceLoc loc) {
+    FoldValue in[8];
+    if (args.size() > 8) return kNoTerm;
+    for (size_t i = 0; i < args.size(); ++i) {
+        const Term& t = terms_[args[i]];
+        in[i].type = t.type;
+        if (t.type == Type::String) return kNoTerm;
+        if (!const_value(args[i], in[i].v)) return kNoTerm;
+    }
+    FoldValue out;
+    if (!fold_builtin(fn, result, std::span<const FoldValue>(in, args.size()), out)) return kNoTerm;
+    switch (result) {
+        case Type::Int: return const_int(static_cast<int>(out.v[0]), loc);
+        case Type::Float: return const_float(out.v[0], loc);
+        default:
+            if (is_triple(result)) return const_triple(result, out.v[0], out.v[1], out.v[2], loc);
+            return kNoTerm;
+    }
+}
+
+// ---- closures ------------------------------------------------------------------
+
+TermId Material::null_closure() { return null_; }
+
+TermId Material::closure(uint32_t closure_id, std::span<const TermId> args, SourceLoc loc) {
+    return intern(Op::Closure, Type::Closure, static_cast<int32_t>(closure_id), nullptr, args, loc);
+}
+
+TermId Material::make_scale_raw(TermId w, TermId b, SourceLoc loc) {
+    TermId k[2] = {w, b};
+    return intern(Op::Scale, Type::Closure, 0, nullptr, k, loc);
+}
+
+std::pair<TermId, TermId> Material::split_scale(TermId k) const {
+    const Term& t = terms_[k];
+    if (t.op == Op::Scale) return {kid(k, 0), kid(k, 1)};
+    return {kNoTerm, k};
+}
+
+std::vector<TermId> Material::summands(TermId c) const {
+    const Term& t = terms_[c];
+    if (t.op == Op::Sum) {
+        auto k = kids(c);
+        return {k.begin(), k.end()};
+    }
+    return {c};
+}
+
+TermId Material::scale(TermId weight, TermId c, SourceLoc loc) {
+    if (is_null_closure(c)) return c;
+    if (terms_[weight].type != Type::Color) weight = convert(weight, Type::Color, loc);
+    if (is_const_zero(weight)) return null_;
+    if (is_const_one(weight)) return c;
+    const Term& t = terms_[c];
+    if (t.op == Op::Sum) {
+        // Weights are pushed onto the lobes: w * (a + b) = w*a + w*b.
+        std::vector<TermId> parts;
+        parts.reserve(t.nkids);
+        for (TermId k : kids(c)) parts.push_back(scale(weight, k, loc));
+        return sum(parts, loc);
+    }
+    if (t.op == Op::Scale) {
+        TermId w = apply(Fn::Mul, {weight, kid(c, 0)}, loc);
+        return scale(w, kid(c, 1), loc);
+    }
+    return make_scale_raw(weight, c, loc);
+}
+
+TermId Material::sum(std::span<const TermId> cs, SourceLoc loc) {
+    // Flatten into (weight, base) pairs; kNoTerm weight means 1.
+    std::vector<std::pair<TermId, TermId>> parts;
+    parts.reserve(cs.size() * 2);
+    auto push = [&](TermId k) {
+        auto [w, b] = split_scale(k);
+        parts.emplace_back(w, b);
+    };
+    for (TermId c : cs) {
+        const Term& t = terms_[c];
+        if (t.op == Op::Sum) {
+            for (TermId k : kids(c)) push(k);
+        } else {
+            push(c);
+        }
+    }
+    if (parts.empty()) return null_;
+    auto key = [&](TermId b) {
+        const Term& t = terms_[b];
+        return t.op == Op::Closure ? SummandKey{0, static_cast<uint32_t>(t.ival), b} : SummandKey{1, 0, b};
+    };
+    std::stable_sort(parts.begin(), parts.end(),
+                     [&](const auto& a, const auto& b) { return key(a.second) < key(b.second); });
+    // Merge equal bases by adding their weights: 0.5*d + 0.5*d = d.
+    std::vector<TermId> out;
+    out.reserve(parts.size());
+    for (size_t i = 0; i < parts.size();) {
+        TermId base = parts[i].second;
+        TermId w = parts[i].first;
+        size_t j = i + 1;
+        if (j < parts.size() && parts[j].second == base) {
+            if (w == kNoTerm) w = const_color(1, 1, 1);
+            for (; j < parts.size() && parts[j].second == base; ++j) {
+                TermId wj = parts[j].first == kNoTerm ? const_color(1, 1, 1) : parts[j].first;
+                w = apply(Fn::Add, {w, wj}, loc);
+            }
+        }
+        i = j;
+        if (w == kNoTerm) {
+            out.push_back(base);
+        } else if (!is_const_zero(w)) {
+            out.push_back(is_const_one(w) ? base : make_scale_raw(w, base, loc));
+        }
+    }
+    if (out.empty()) return null_;
+    if (out.size() == 1) return out[0];
+    return intern(Op::Sum, Type::Closure, 0, nullptr, out, loc);
+}
+
+TermId Material::add(TermId a, TermId b, SourceLoc loc) {
+    TermId k[2] = {a, b};
+    return sum(k, loc);
+}
+
+TermId Material::layer(TermId top, TermId base, SourceLoc loc) {
+    if (is_null_closure(top)) return base;
+    if (is_null_closure(base)) return top;
+    TermId k[2] = {top, base};
+    return intern(Op::Layer, Type::Closure, 0, nullptr, k, loc);
+}
+
+TermId Material::mix(TermId a, TermId b, TermId t, SourceLoc loc) {
+    Type tt = terms_[t].type == Type::Int ? Type::Float : terms_[t].type;
+    t = convert(t, tt, loc);
+    TermId one = tt == Type::Float ? const_float(1, loc) : const_triple(tt, 1, 1, 1, loc);
+    TermId one_minus_t = apply(Fn::Sub, {one, t}, loc);
+    TermId k[2] = {scale(one_minus_t, a, loc), scale(t, b, loc)};
+    return sum(k, loc);
+}
+
+// ---- strings and declarations ------------------------------------------------
+
+uint32_t Material::intern_string(std::string_view s) {
+    auto it = string_ids_.find(std::string(s));
+    if (it != string_ids_.end()) return it->second;
+    uint32_t id = static_cast<uint32_t>(strings_.size());
+    strings_.emplace_back(s);
+    string_ids_.emplace(std::string(s), id);
+    return id;
+}
+
+const ClosureDecl& Material::closure_decl(uint32_t id) const {
+    if (id < catalog_->size()) return catalog_->get(id);
+    return opaque_[id - catalog_->size()];
+}
+
+uint32_t Material::add_opaque_closure(ClosureDecl decl) {
+    for (const ClosureDecl& d : opaque_)
+        if (d.name == decl.name) return d.id;
+    decl.id = static_cast<uint32_t>(catalog_->size() + opaque_.size());
+    decl.flags |= kOpaque;
+    if (decl.section.empty()) decl.section = "shader";
+    opaque_.push_back(std::move(decl));
+    return opaque_.back().id;
+}
+
+int Material::closure_id(std::string_view name) const {
+    if (const ClosureDecl* d = catalog_->find(name)) return static_cast<int>(d->id);
+    for (const ClosureDecl& d : opaque_)
+        if (d.name == name) return static_cast<int>(d.id);
+    return -1;
+}
+
+}  // namespace cl

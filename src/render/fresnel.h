@@ -1,0 +1,54 @@
+#pragma once
+// Unpolarised Fresnel reflectance: exact dielectric and conductor (complex IOR)
+// formulas as in Mitsuba 3, and the generalised Schlick form of MaterialX.
+#include <cmath>
+
+#include "render/math.h"
+
+namespace cl::render {
+
+// Dielectric reflectance for |cos| = c on the incident side and relative IOR eta
+// (transmitted / incident). eta == 1 gives 0; total internal reflection gives 1.
+// If `cos_t` is given it receives the cosine of the refracted direction (>= 0).
+inline float fresnel_dielectric(float c, float eta, float* cos_t = nullptr) {
+    c = std::min(1.0f, std::fabs(c));
+    if (!(eta > 0) || eta == 1.0f) {
+        if (cos_t) *cos_t = c;
+        return eta == 1.0f ? 0.0f : 1.0f;
+    }
+    float ct2 = 1.0f - (1.0f - c * c) / (eta * eta);
+    if (ct2 <= 0) {
+        if (cos_t) *cos_t = 0;
+        return 1.0f;
+    }
+    float ct = std::sqrt(ct2);
+    if (cos_t) *cos_t = ct;
+    float rs = (c - eta * ct) / (c + eta * ct);
+    float rp = (eta * c - ct) / (eta * c + ct);
+    return clamp01(0.5f * (rs * rs + rp * rp));
+}
+
+// Conductor reflectance, complex IOR eta + i k, cosine c to the microfacet normal.
+inline float fresnel_conductor(float c, float eta, float k) {
+    c = std::min(1.0f, std::fabs(c));
+    float c2 = c * c, s2 = 1.0f - c2;
+    float t1 = eta * eta - k * k - s2;
+    float a2b2 = std::sqrt(std::max(0.0f, t1 * t1 + 4.0f * eta * eta * k * k));
+    float a = safe_sqrt(0.5f * (a2b2 + t1));
+    float rs_num = a2b2 + c2 - 2.0f * c * a, rs_den = a2b2 + c2 + 2.0f * c * a;
+    float rs = rs_den > 0 ? rs_num / rs_den : 1.0f;
+    float rp_num = a2b2 * c2 + s2 * s2 - 2.0f * c * a * s2, rp_den = a2b2 * c2 + s2 * s2 + 2.0f * c * a * s2;
+    float rp = rp_den > 0 ? rs * rp_num / rp_den : rs;
+    return clamp01(0.5f * (rs + rp));
+}
+inline Rgb fresnel_conductor(float c, Rgb eta, Rgb k) {
+    return {fresnel_conductor(c, eta.x, k.x), fresnel_conductor(c, eta.y, k.y), fresnel_conductor(c, eta.z, k.z)};
+}
+
+// MaterialX generalized_schlick: F = f0 + (f90 - f0) (1 - c)^exponent.
+inline Rgb fresnel_schlick(float c, Rgb f0, Rgb f90, float exponent) {
+    float m = std::pow(clamp01(1.0f - std::fabs(c)), std::max(exponent, 0.0f));
+    return f0 + (f90 - f0) * m;
+}
+
+}  // namespace cl::render
