@@ -119,7 +119,15 @@ enum class ResultRule : uint8_t { Widest, Float, Int, Vector, Color, Context };
     X(CalculateNormal, "calculatenormal", 1, 1, Vector, false) \
     X(Backfacing, "backfacing", 0, 0, Int, false)        \
     X(Raytype, "raytype", 1, 1, Int, false)              \
-    X(GetAttribute, "getattribute", 2, 4, Int, false)
+    X(GetAttribute, "getattribute", 2, 4, Int, false)   \
+    X(SurfaceArea, "surfacearea", 0, 0, Float, false)    \
+    /* integer bit operators (front-end: checkerboard's `int(a) ^ int(b)`) */ \
+    X(BitAnd, "__bitand", 2, 2, Int, true)               \
+    X(BitOr, "__bitor", 2, 2, Int, true)                 \
+    X(BitXor, "__bitxor", 2, 2, Int, true)               \
+    X(Shl, "__shl", 2, 2, Int, true)                     \
+    X(Shr, "__shr", 2, 2, Int, true)                     \
+    X(BitNot, "__bitnot", 1, 1, Int, true)
 
 enum class Fn : uint16_t {
 #define CL_FN_ENUM(e, n, lo, hi, r, f) e,

@@ -30,7 +30,10 @@ inline float mul(float a, float b) { return a * b; }
 inline float div(float a, float b) { return b != 0.0f ? a / b : 0.0f; }
 // Integer division truncates toward zero (C, OSL int semantics).
 inline float idiv(float a, float b) { return b != 0.0f ? std::trunc(a / b) : 0.0f; }
-inline float mod(float a, float b) { return b != 0.0f ? std::fmod(a, b) : 0.0f; }
+// Float modulo is floored (OSL mod()): the result has the sign of b.
+inline float mod(float a, float b) { return b != 0.0f ? a - b * std::floor(a / b) : 0.0f; }
+// Int modulo truncates (C, OSL int %): the result has the sign of a.
+inline float imod(float a, float b) { return b != 0.0f ? std::fmod(a, b) : 0.0f; }
 inline float fmod_(float a, float b) { return b != 0.0f ? std::fmod(a, b) : 0.0f; }
 
 inline float eq(float a, float b) { return a == b ? 1.0f : 0.0f; }
@@ -266,7 +269,7 @@ inline bool scalar(Fn fn, const float* a, int nargs, bool int_result, float& out
                 case Fn::Sub: out = sub(a[0], a[1]); return true;
                 case Fn::Mul: out = mul(a[0], a[1]); return true;
                 case Fn::Div: out = int_result ? idiv(a[0], a[1]) : div(a[0], a[1]); return true;
-                case Fn::Mod: out = mod(a[0], a[1]); return true;
+                case Fn::Mod: out = int_result ? imod(a[0], a[1]) : mod(a[0], a[1]); return true;
                 case Fn::Eq: out = eq(a[0], a[1]); return true;
                 case Fn::Ne: out = ne(a[0], a[1]); return true;
                 case Fn::Lt: out = lt(a[0], a[1]); return true;

@@ -1,0 +1,88 @@
+#pragma once
+// The compiled form of a Program (internal to the eval stage): a linear list of
+// instructions over registers of kBatch lanes each. compile.cpp builds it,
+// evaluator.cpp runs it.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "eval/evaluator.h"
+#include "eval/noise.h"
+#include "eval/texture.h"
+
+namespace cl::eval {
+
+constexpr size_t kBatch = 256;  // lanes per register: 1 KiB, so a program's temps stay in L2
+
+// Operation codes. Componentwise scalar built-ins reuse their Fn value (the
+// compiler splits triples into three scalar instructions); the rest follow.
+enum class Opc : uint16_t {
+    // values below kFnEnd are scalar Fn codes
+    Copy = static_cast<uint16_t>(Fn::Count),
+    IDiv,       // int division (truncating)
+    IMod,       // int modulo (truncating)
+    ToInt,      // float -> int (truncation)
+    TriEq,      // d = all(a == b) over 3 lanes
+    TriNe,
+    Dot, Cross, Length, Distance, Normalize, Faceforward, Reflect, Refract, Rotate, Luminance,
+    Blackbody, Wavelength,
+    Transformc,  // colour-space conversion, aux = index into color_ops
+    Backfacing,  // d = dot(I, Ng) > 0
+    Noise,       // aux = index into noise_ops
+    Texture,     // aux = index into texture_ops
+    Environment, // aux = index into texture_ops
+    Store,       // out[aux] channel imm = a, with NaN/Inf scrub
+};
+constexpr uint16_t kFnEnd = static_cast<uint16_t>(Fn::Count);
+
+// Register ids index Impl::slots. Each instruction names up to three destination
+// lanes and twelve sources (four triples); unused ones are 0.
+struct Instr {
+    uint16_t op;
+    uint16_t nargs = 0;  // scalar ops: arity
+    uint32_t aux = 0;
+    uint32_t d[3] = {0, 0, 0};
+    uint32_t s[12] = {};
+};
+
+enum class SlotKind : uint8_t { Temp, Const, Input };
+
+// Fixed input channels (the shader globals), in this order after the constants.
+enum InputChannel : uint32_t {
+    kInU, kInV, kInP0, kInP1, kInP2, kInN0, kInN1, kInN2, kInNg0, kInNg1, kInNg2,
+    kInI0, kInI1, kInI2, kInDPdu0, kInDPdu1, kInDPdu2, kInDPdv0, kInDPdv1, kInDPdv2,
+    kInTime, kInZero, kInOne, kInCount
+};
+
+struct NoiseOp {
+    NoiseKind kind;
+    int dims;          // 1..4 input dimensions
+    bool periodic;
+    int channels;      // 1 or 3 outputs
+};
+
+struct TextureOpDesc {
+    TextureRef tex;    // resolved file (texture.h)
+    TextureOptions opt;
+    int channels;      // result channels (1 or 3)
+    bool has_derivs;   // s[4..7] hold dsdx, dtdx, dsdy, dtdy
+};
+
+struct ColorOp {
+    int from, to;  // ColorModel values (see compile.cpp)
+};
+
+struct Program::Impl {
+    std::vector<Instr> code;
+    // Registers: [0, temps) scratch, [temps, temps + consts) constants, then kInCount inputs.
+    uint32_t temps = 0;
+    std::vector<float> consts;
+    uint32_t input_base() const { return temps + static_cast<uint32_t>(consts.size()); }
+    std::vector<int> root_channels;
+    std::vector<NoiseOp> noise_ops;
+    std::vector<TextureOpDesc> texture_ops;
+    std::vector<ColorOp> color_ops;
+    std::string describe() const;  // a listing, for debugging and tests
+};
+
+}  // namespace cl::eval
