@@ -22,6 +22,7 @@ cl_test_dir(rewrite cl_rewrite cl_frontend)
 cl_test_dir(eval cl_bake cl_frontend)
 cl_test_dir(render cl_render cl_frontend cl_rewrite)
 cl_test_dir(metrics cl_metrics)
+cl_test_dir(pipeline cl_pipeline)
 cl_test_dir(image cl_render cl_frontend cl_rewrite cl_bake)
 
 add_subdirectory(bench)
