@@ -26,3 +26,6 @@ cl_test_dir(pipeline cl_pipeline)
 cl_test_dir(image cl_render cl_frontend cl_rewrite cl_bake)
 
 add_subdirectory(bench)
+if(CLOSURE_LOD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
