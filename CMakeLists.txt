@@ -55,14 +55,16 @@ cl_stage(cl_frontend frontend cl_algebra pugixml::pugixml)
 cl_stage(cl_emit emit cl_algebra nlohmann_json::nlohmann_json)
 cl_stage(cl_rewrite rewrite cl_algebra cl_emit)
 cl_stage(cl_eval eval cl_algebra OpenImageIO::OpenImageIO PkgConfig::OCIO TBB::tbb)
-cl_stage(cl_bake bake cl_eval)
+cl_stage(cl_bake bake cl_eval tinyobjloader::tinyobjloader)
 cl_stage(cl_metrics metrics)
 cl_stage(cl_pipeline pipeline cl_core nlohmann_json::nlohmann_json TBB::tbb xxhash)
 cl_stage(cl_render render cl_eval cl_metrics embree tinyobjloader::tinyobjloader)
 
+cl_stage(cl_trade trade cl_render cl_rewrite cl_frontend cl_metrics)
+
 file(GLOB CL_CLI_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(closure-lod ${CL_CLI_SRC})
-target_link_libraries(closure-lod PRIVATE cl_frontend cl_emit cl_rewrite cl_bake cl_render cl_pipeline CLI11::CLI11)
+target_link_libraries(closure-lod PRIVATE cl_frontend cl_emit cl_rewrite cl_bake cl_render cl_pipeline cl_trade CLI11::CLI11)
 
 target_compile_definitions(cl_core PUBLIC
   CL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

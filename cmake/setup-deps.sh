@@ -5,7 +5,8 @@ set -euo pipefail
 PKGS=(cmake ninja-build g++ pkg-config
       libopenimageio-dev openimageio-tools libopencolorio-dev libopenexr-dev
       libembree-dev catch2 nlohmann-json3-dev libcli11-dev libpugixml-dev
-      libtbb-dev libfmt-dev libtinyobjloader-dev libxxhash-dev)
+      libtbb-dev libfmt-dev libtinyobjloader-dev libxxhash-dev
+      fonts-dejavu-core)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

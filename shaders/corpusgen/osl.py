@@ -188,8 +188,10 @@ class Shader:
             out.append("%s" % self.name)
             out.append("    [[ string %s = %s ]]" % (self.meta_style["help"], quote(self.description)))
         out.append("(")
-        for i, p in enumerate(self.params):
-            out.extend(self._param_text(p, i == len(self.params) - 1))
+        # Outputs go last, as in node-style (Cycles, MaterialX) shaders.
+        params = [p for p in self.params if not p.output] + [p for p in self.params if p.output]
+        for i, p in enumerate(params):
+            out.extend(self._param_text(p, i == len(params) - 1))
         out.append("  )")
         out.append("{")
         out.extend(self.body)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "algebra/material.h"
+#include "core/source_manager.h"
 
 namespace cl::eval {
 
@@ -28,12 +29,19 @@ struct Inputs {
 
 class TextureCache;  // wraps one OIIO TextureSystem per process (texture.h)
 
+// The u (or v) coordinate of the centre of texel i in a row of `res` texels: the
+// exact float the baker samples at, which texture() recognises to copy texels of a
+// file of that resolution instead of filtering them (texture.h).
+inline float texel_center(int i, int res) { return (static_cast<float>(i) + 0.5f) / static_cast<float>(res); }
+
 // Options of a compiled program.
 struct CompileOptions {
     // Roots where texture() file names may resolve. Empty: the shader's folder and
     // the current folder. A name that escapes every root (../) is an error.
     std::vector<std::string> texture_roots;
     TextureCache* textures = nullptr;  // null: the process-wide cache
+    // Names the files of error locations; null: Material::source_path.
+    const SourceManager* sources = nullptr;
 };
 
 // A linear register program compiled from the function terms that `roots` depend
@@ -45,6 +53,10 @@ public:
     static Program compile(const Material& m, std::span<const TermId> roots, const CompileOptions& opt = {});
     size_t root_count() const;
     int root_channels(size_t i) const;  // 1 or 3
+    // Instruction count and register count, and a listing (for tests and --trace).
+    size_t instruction_count() const;
+    size_t register_count() const;
+    std::string listing() const;
     ~Program();
     Program(Program&&) noexcept;
     Program& operator=(Program&&) noexcept;
@@ -68,11 +80,15 @@ public:
     // +-Inf is clamped to +-FLT_MAX, counted in nonfinite_count().
     void run(const Program& p, const Inputs& in, std::span<float* const[3]> out);
     size_t nonfinite_count() const { return nonfinite_; }
+    // The same, per root of the last program run (0 for a root never run).
+    size_t nonfinite_count(size_t root) const { return root < per_root_.size() ? per_root_[root] : 0; }
+    void reset_counts() { nonfinite_ = 0, per_root_.assign(per_root_.size(), 0); }
 
 private:
     struct Scratch;
     std::unique_ptr<Scratch> s_;
     size_t nonfinite_ = 0;
+    std::vector<size_t> per_root_;
 };
 
 }  // namespace cl::eval

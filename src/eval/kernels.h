@@ -49,6 +49,24 @@ inline float select(float c, float a, float b) { return c != 0.0f ? a : b; }
 // float -> int conversion truncates (OSL int(x)).
 inline float to_int(float a) { return std::trunc(a); }
 
+// Integer bit operators on ints carried as floats (exact up to 2^24).
+inline int32_t to_i32(float a) { return a >= 2147483520.0f ? INT32_MAX : (a <= -2147483648.0f ? INT32_MIN : static_cast<int32_t>(a)); }
+inline float bitand_(float a, float b) { return static_cast<float>(to_i32(a) & to_i32(b)); }
+inline float bitor_(float a, float b) { return static_cast<float>(to_i32(a) | to_i32(b)); }
+inline float bitxor_(float a, float b) { return static_cast<float>(to_i32(a) ^ to_i32(b)); }
+inline float bitnot_(float a) { return static_cast<float>(~to_i32(a)); }
+// Shifts by 0..31 (C leaves other counts undefined; they clamp here).
+inline float shl(float a, float b) {
+    int32_t n = to_i32(b);
+    n = n < 0 ? 0 : (n > 31 ? 31 : n);
+    return static_cast<float>(static_cast<int32_t>(static_cast<uint32_t>(to_i32(a)) << n));
+}
+inline float shr(float a, float b) {
+    int32_t n = to_i32(b);
+    n = n < 0 ? 0 : (n > 31 ? 31 : n);
+    return static_cast<float>(to_i32(a) >> n);
+}
+
 // ---- math --------------------------------------------------------------------
 inline float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
 inline float sin_(float a) { return std::sin(a); }
@@ -219,6 +237,104 @@ inline V3 blackbody(float kelvin) {
     return {max_(rgb.x, 0.0f), max_(rgb.y, 0.0f), max_(rgb.z, 0.0f)};
 }
 
+
+// ---- colour models of transformc (OSL: "rgb", "hsv", "hsl", "YIQ", "XYZ", "xyY") ----
+enum class ColorModel : uint8_t { RGB, HSV, HSL, YIQ, XYZ, xyY };
+inline bool color_model_from_name(const char* n, ColorModel& m) {
+    auto is = [&](const char* a) { return std::strcmp(n, a) == 0; };
+    if (is("rgb") || is("RGB") || is("linear") || is("scene_linear")) m = ColorModel::RGB;
+    else if (is("hsv")) m = ColorModel::HSV;
+    else if (is("hsl")) m = ColorModel::HSL;
+    else if (is("YIQ")) m = ColorModel::YIQ;
+    else if (is("XYZ")) m = ColorModel::XYZ;
+    else if (is("xyY")) m = ColorModel::xyY;
+    else return false;
+    return true;
+}
+inline V3 hsv_to_rgb(V3 c) {
+    float h = c.x, s = c.y, v = c.z;
+    if (s <= 0.0f) return {v, v, v};
+    h = 6.0f * (h - std::floor(h));
+    int i = static_cast<int>(h);
+    float f = h - float(i), p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
+    switch (i) {
+        case 0: return {v, t, p};
+        case 1: return {q, v, p};
+        case 2: return {p, v, t};
+        case 3: return {p, q, v};
+        case 4: return {t, p, v};
+        default: return {v, p, q};
+    }
+}
+inline V3 rgb_to_hsv(V3 c) {
+    float mx = max_(c.x, max_(c.y, c.z)), mn = min_(c.x, min_(c.y, c.z)), d = mx - mn;
+    float v = mx, s = mx > 0.0f ? d / mx : 0.0f, h = 0.0f;
+    if (s > 0.0f) {
+        if (c.x == mx) h = (c.y - c.z) / d;
+        else if (c.y == mx) h = 2.0f + (c.z - c.x) / d;
+        else h = 4.0f + (c.x - c.y) / d;
+        h /= 6.0f;
+        if (h < 0.0f) h += 1.0f;
+    }
+    return {h, s, v};
+}
+inline V3 hsl_to_rgb(V3 c) {
+    float h = c.x, s = c.y, l = c.z;
+    float v = l <= 0.5f ? l * (1 + s) : l * (1 - s) + s;
+    if (v <= 0.0f) return {0, 0, 0};
+    float mn = 2 * l - v, sv = (v - mn) / v;
+    return hsv_to_rgb({h, sv, v});
+}
+inline V3 rgb_to_hsl(V3 c) {
+    float mx = max_(c.x, max_(c.y, c.z)), mn = min_(c.x, min_(c.y, c.z)), d = mx - mn;
+    float l = 0.5f * (mn + mx), h = 0.0f, s = 0.0f;
+    if (d > 0.0f) {
+        s = l < 0.5f ? d / (mx + mn) : d / (2.0f - mx - mn);
+        h = rgb_to_hsv(c).x;
+    }
+    return {h, s, l};
+}
+inline V3 rgb_to_xyz(V3 c) {
+    return {0.4124564f * c.x + 0.3575761f * c.y + 0.1804375f * c.z,
+            0.2126729f * c.x + 0.7151522f * c.y + 0.0721750f * c.z,
+            0.0193339f * c.x + 0.1191920f * c.y + 0.9503041f * c.z};
+}
+inline V3 to_rgb(ColorModel m, V3 c) {
+    switch (m) {
+        case ColorModel::RGB: return c;
+        case ColorModel::HSV: return hsv_to_rgb(c);
+        case ColorModel::HSL: return hsl_to_rgb(c);
+        case ColorModel::YIQ:
+            return {c.x + 0.9557f * c.y + 0.6199f * c.z, c.x - 0.2716f * c.y - 0.6469f * c.z,
+                    c.x - 1.1082f * c.y + 1.7051f * c.z};
+        case ColorModel::XYZ: return xyz_to_rgb(c);
+        case ColorModel::xyY: {
+            if (c.y == 0.0f) return {0, 0, 0};
+            float Y = c.z;
+            return xyz_to_rgb({Y * c.x / c.y, Y, Y * (1 - c.x - c.y) / c.y});
+        }
+    }
+    return c;
+}
+inline V3 from_rgb(ColorModel m, V3 c) {
+    switch (m) {
+        case ColorModel::RGB: return c;
+        case ColorModel::HSV: return rgb_to_hsv(c);
+        case ColorModel::HSL: return rgb_to_hsl(c);
+        case ColorModel::YIQ:
+            return {0.299f * c.x + 0.587f * c.y + 0.114f * c.z, 0.596f * c.x - 0.275f * c.y - 0.321f * c.z,
+                    0.212f * c.x - 0.523f * c.y + 0.311f * c.z};
+        case ColorModel::XYZ: return rgb_to_xyz(c);
+        case ColorModel::xyY: {
+            V3 x = rgb_to_xyz(c);
+            float sum = x.x + x.y + x.z;
+            if (sum == 0.0f) return {0, 0, 0};
+            return {x.x / sum, x.y / sum, x.y};
+        }
+    }
+    return c;
+}
+
 // ---- the folder's entry point ------------------------------------------------------
 // Componentwise scalar built-ins: out = f(a[0..nargs)). Returns false for a built-in
 // that is not componentwise (triple geometry, noise, texture: see the evaluator),
@@ -261,6 +377,7 @@ inline bool scalar(Fn fn, const float* a, int nargs, bool int_result, float& out
                 case Fn::IsNan: out = isnan_(a[0]); return true;
                 case Fn::IsInf: out = isinf_(a[0]); return true;
                 case Fn::IsFinite: out = isfinite_(a[0]); return true;
+                case Fn::BitNot: out = bitnot_(a[0]); return true;
                 default: return false;
             }
         case 2:
@@ -286,6 +403,11 @@ inline bool scalar(Fn fn, const float* a, int nargs, bool int_result, float& out
                 case Fn::Max: out = max_(a[0], a[1]); return true;
                 case Fn::Step: out = step(a[0], a[1]); return true;
                 case Fn::Hypot: out = hypot2(a[0], a[1]); return true;
+                case Fn::BitAnd: out = bitand_(a[0], a[1]); return true;
+                case Fn::BitOr: out = bitor_(a[0], a[1]); return true;
+                case Fn::BitXor: out = bitxor_(a[0], a[1]); return true;
+                case Fn::Shl: out = shl(a[0], a[1]); return true;
+                case Fn::Shr: out = shr(a[0], a[1]); return true;
                 default: return false;
             }
         case 3:

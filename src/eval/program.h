@@ -3,10 +3,12 @@
 // instructions over registers of kBatch lanes each. compile.cpp builds it,
 // evaluator.cpp runs it.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "eval/evaluator.h"
+#include "eval/color.h"
 #include "eval/noise.h"
 #include "eval/texture.h"
 
@@ -62,7 +64,9 @@ struct NoiseOp {
 };
 
 struct TextureOpDesc {
-    TextureRef tex;    // resolved file (texture.h)
+    TextureCache* cache;
+    int id;            // file id in the cache
+    std::shared_ptr<const ColorTransform> color;  // to scene-linear, or null
     TextureOptions opt;
     int channels;      // result channels (1 or 3)
     bool has_derivs;   // s[4..7] hold dsdx, dtdx, dsdy, dtdy
@@ -82,6 +86,8 @@ struct Program::Impl {
     std::vector<NoiseOp> noise_ops;
     std::vector<TextureOpDesc> texture_ops;
     std::vector<ColorOp> color_ops;
+    std::vector<std::string> texture_where;  // "file:line:col" of each texture op, for run-time errors
+    uint64_t serial = 0;                     // unique per compiled program (scratch reuse)
     std::string describe() const;  // a listing, for debugging and tests
 };
 

@@ -54,13 +54,6 @@ size_t malformed_length(const unsigned char* p, const unsigned char* end) {
     return n;
 }
 
-// Multi-character punctuators, longest first within each leading character.
-constexpr std::string_view kPunct3[] = {"<<=", ">>="};
-constexpr std::string_view kPunct2[] = {"[[", "+=", "-=", "*=", "/=", "%=", "&=", "|=", "^=",
-                                        "&&", "||", "==", "!=", "<=", ">=", "<<", ">>", "++",
-                                        "--", "::", "##"};
-constexpr std::string_view kPunct1 = "()[]{},;.+-*/%=<>!~&|^?:#";
-
 class Lexer {
 public:
     Lexer(uint32_t file, std::string_view text, size_t max_errors)
@@ -344,29 +337,48 @@ private:
         }
     }
 
+    // Longest-match punctuators, dispatched on the first character (no string compares:
+    // this is the hot path on large inputs).
     bool lex_punct() {
         const unsigned char* s = p_;
-        size_t left = static_cast<size_t>(end_ - p_);
-        std::string_view rest(reinterpret_cast<const char*>(p_), left < 3 ? left : 3);
-        for (std::string_view p : kPunct3)
-            if (rest.starts_with(p)) return emit_punct(s, p.size());
-        if (rest.starts_with("]]")) {
-            // `]]` closes metadata only when `[[` is the innermost open bracket.
-            if (!brackets_.empty() && brackets_.back() == 2) return emit_punct(s, 2);
-            return emit_punct(s, 1);
+        unsigned char c = *p_;
+        unsigned char n1 = p_ + 1 < end_ ? p_[1] : 0;
+        unsigned char n2 = p_ + 2 < end_ ? p_[2] : 0;
+        size_t len = 1;
+        switch (c) {
+            case '(': case ')': case '{': case '}': case ',': case ';': case '.': case '~':
+            case '?':
+                break;
+            case '+': case '-':
+                len = (n1 == '=' || n1 == c) ? 2 : 1;
+                break;
+            case '*': case '/': case '%': case '=': case '!': case '^':
+                len = n1 == '=' ? 2 : 1;
+                break;
+            case '&': case '|':
+                len = (n1 == '=' || n1 == c) ? 2 : 1;
+                break;
+            case '<': case '>':
+                if (n1 == c) len = n2 == '=' ? 3 : 2;
+                else if (n1 == '=') len = 2;
+                break;
+            case ':': case '#':
+                len = n1 == c ? 2 : 1;
+                break;
+            case '[':
+                len = n1 == '[' ? 2 : 1;
+                brackets_.push_back(static_cast<uint8_t>(len));
+                break;
+            case ']':
+                // `]]` closes metadata only when `[[` is the innermost open bracket.
+                if (n1 == ']' && !brackets_.empty() && brackets_.back() == 2) len = 2;
+                if (!brackets_.empty()) brackets_.pop_back();
+                break;
+            default:
+                return false;
         }
-        for (std::string_view p : kPunct2)
-            if (rest.starts_with(p)) return emit_punct(s, p.size());
-        if (kPunct1.find(static_cast<char>(*p_)) != std::string_view::npos)
-            return emit_punct(s, 1);
-        return false;
-    }
-    bool emit_punct(const unsigned char* s, size_t n) {
-        p_ += n;
-        Token& t = push(Tok::Punct, s, span(s, p_));
-        if (t.text == "[[") brackets_.push_back(2);
-        else if (t.text == "[") brackets_.push_back(1);
-        else if ((t.text == "]" || t.text == "]]") && !brackets_.empty()) brackets_.pop_back();
+        p_ += len;
+        push(Tok::Punct, s, span(s, p_));
         return true;
     }
 
@@ -403,19 +415,23 @@ private:
     LexResult out_;
 };
 
+constexpr size_t kMaxLexErrors = 1000;
+
 }  // namespace
 
 LexResult lex_deferred(uint32_t file_id, const SourceManager& sm, size_t max_errors) {
     return Lexer(file_id, sm.text(file_id), max_errors).run();
 }
 
+LexResult lex_text(uint32_t file_id, std::string_view text, size_t max_errors) {
+    return Lexer(file_id, text, max_errors).run();
+}
+
 TokenList lex(uint32_t file_id, const SourceManager& sm, Diagnostics& diag) {
-    // The lexer itself stops at a generous cap; the Diagnostics cap decides what is shown.
-    LexResult r = lex_deferred(file_id, sm, 1000);
-    for (LexError& e : r.errors) {
-        if (diag.saturated()) break;
-        diag.error(e.loc, "{}", e.message);
-    }
+    // The lexer stops at a generous cap of its own; Diagnostics counts them all and
+    // decides how many are shown.
+    LexResult r = lex_deferred(file_id, sm, kMaxLexErrors);
+    for (LexError& e : r.errors) diag.error(e.loc, "{}", e.message);
     return std::move(r.tokens);
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/diagnostics.h"
@@ -44,5 +45,8 @@ struct LexResult {
 
 // As lex(), but returns the errors instead of reporting them. Stops after max_errors.
 LexResult lex_deferred(uint32_t file_id, const SourceManager& sm, size_t max_errors);
+// Lexes text that is not (or not exactly) a registered file, e.g. the result of `##`
+// pasting; locations name file_id with lines and columns counted in `text`.
+LexResult lex_text(uint32_t file_id, std::string_view text, size_t max_errors);
 
 }  // namespace cl

@@ -1,0 +1,410 @@
+#include "bake/baker.h"
+
+#include <fmt/format.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <optional>
+#include <set>
+
+#include "bake/exr_writer.h"
+#include "bake/uv_mesh.h"
+#include "core/progress.h"
+#include "eval/color.h"
+#include "eval/partial_eval.h"
+
+namespace cl::bake {
+
+namespace fs = std::filesystem;
+
+bool compression_from_name(const std::string& s, Compression& c) {
+    if (s == "zip") c = Compression::Zip;
+    else if (s == "piz") c = Compression::Piz;
+    else if (s == "none") c = Compression::None;
+    else return false;
+    return true;
+}
+
+bool format_from_name(const std::string& s, PixelFormat& f) {
+    if (s == "auto") f = PixelFormat::Auto;
+    else if (s == "half") f = PixelFormat::Half;
+    else if (s == "float") f = PixelFormat::Float;
+    else return false;
+    return true;
+}
+
+int choose_resolution(const BakeOptions& opt, double world_area, double uv_area, std::string* reason) {
+    auto pow2_at_least = [](double x) {
+        int r = 1;
+        while (r < x && r < (1 << 30)) r *= 2;
+        return r;
+    };
+    int res = 0;
+    std::string why;
+    if (opt.resolution > 0) {
+        res = opt.resolution;
+        why = fmt::format("--res {}", res);
+    } else if (opt.texel_density > 0) {
+        if (world_area <= 0 || uv_area <= 0)
+            throw BakeError("error: --texel-density needs a mesh with UVs (--mesh) to relate texels to world units");
+        double need = opt.texel_density * std::sqrt(world_area / uv_area);
+        res = pow2_at_least(need);
+        why = fmt::format("texel density {:g}/unit needs {:.0f} texels across", opt.texel_density, need);
+    } else if (opt.screen_size > 0) {
+        // The object spans screen_size pixels; its charts cover uv_area of the UV square.
+        double frac = uv_area > 0 ? std::min(uv_area, 1.0) : 1.0;
+        double need = opt.screen_size / std::sqrt(frac);
+        res = pow2_at_least(need);
+        why = fmt::format("screen size {} px needs {:.0f} texels across", opt.screen_size, need);
+    } else {
+        res = opt.default_resolution;
+        why = "default";
+    }
+    if (res < 1) throw BakeError(fmt::format("error: bake resolution must be at least 1 (got {})", res));
+    if (res > opt.max_resolution)
+        throw BakeError(fmt::format("error: bake resolution {} ({}) exceeds the cap of {} (raise it with --max-res)", res,
+                                    why, opt.max_resolution));
+    if (reason) *reason = why;
+    return res;
+}
+
+namespace {
+
+// ---- helpers ---------------------------------------------------------------------
+std::string where(const Material& m, const eval::CompileOptions& co, SourceLoc loc) {
+    std::string file;
+    if (loc.valid() && co.sources && loc.file <= co.sources->file_count()) file = co.sources->name(loc.file);
+    if (file.empty()) file = m.source_path.empty() ? "<material>" : m.source_path;
+    return loc.valid() ? fmt::format("{}:{}:{}", file, loc.line, loc.col) : file;
+}
+
+// A compact functional spelling of a term for the metadata (depth-limited).
+void print_term(const Material& m, TermId id, std::string& s, int depth) {
+    if (s.size() > 4000) return;
+    const Term& t = m.term(id);
+    switch (t.op) {
+        case Op::Const:
+            if (t.type == Type::String) s += "\"" + m.const_str(id) + "\"";
+            else if (t.type == Type::Int) s += std::to_string(t.ival);
+            else if (is_triple(t.type)) s += fmt::format("{}({:g}, {:g}, {:g})", type_name(t.type), t.f[0], t.f[1], t.f[2]);
+            else s += fmt::format("{:g}", t.f[0]);
+            return;
+        case Op::Global: s += std::string(global_name(t.global())); return;
+        case Op::Param: s += m.params.at(size_t(t.ival)).name; return;
+        case Op::Call: {
+            if (depth > 48) {
+                s += "...";
+                return;
+            }
+            s += std::string(builtin_info(t.fn()).name) + "(";
+            auto k = m.kids(id);
+            for (size_t i = 0; i < k.size(); ++i) {
+                if (i) s += ", ";
+                print_term(m, k[i], s, depth + 1);
+            }
+            s += ")";
+            return;
+        }
+        default: s += "<closure>"; return;
+    }
+}
+
+bool safe_name(const std::string& n) {
+    if (n.empty()) return false;
+    for (char c : n)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
+    return n.find("..") == std::string::npos;
+}
+
+// Deterministic per-sample jitter in [0, 1): seeded by tile, texel and sample only.
+inline uint32_t mix32(uint32_t x) {
+    x ^= x >> 16, x *= 0x7feb352dU, x ^= x >> 15, x *= 0x846ca68bU, x ^= x >> 16;
+    return x;
+}
+inline float jitter(uint32_t tile, uint32_t texel, uint32_t sample, uint32_t axis) {
+    uint32_t h = mix32(mix32(mix32(tile * 0x9e3779b9U ^ texel) ^ sample * 0x85ebca6bU) ^ axis);
+    return float(h >> 8) * (1.0f / 16777216.0f);
+}
+
+struct Job {
+    size_t target;       // index into targets
+    TermId term;         // after partial evaluation
+    int channels;
+    eval::Variation var;
+};
+
+// Per-thread buffers for one row of lanes.
+struct RowScratch {
+    eval::Evaluator ev;
+    std::vector<float> u, v, P[3], N[3], I[3];
+    std::vector<int> texel;  // lane -> x
+    std::vector<std::vector<float>> out;  // root*3 + c -> lanes
+};
+
+}  // namespace
+
+std::string BakeSummary::report() const {
+    std::string s = fmt::format("bake: {} texture(s) at {}x{} ({}), {} texels, {:.2f} s\n", textures.size(), resolution,
+                                resolution, resolution_reason, texels, seconds);
+    for (const BakedTexture& t : textures) {
+        s += fmt::format("  {:<14} {} [{} ch, {}, {}]", t.name, t.path, t.channels, t.variation, t.format_reason);
+        if (t.nonfinite) s += fmt::format(", {} NaN/Inf samples replaced (NaN -> 0, Inf -> largest finite)", t.nonfinite);
+        if (t.clamped) s += fmt::format(", {} values clamped to +-65504", t.clamped);
+        s += "\n";
+    }
+    for (const FoldedConstant& c : constants)
+        s += fmt::format("  {:<14} folded to the constant ({:g}, {:g}, {:g})\n", c.name, c.value[0], c.value[1], c.value[2]);
+    for (const std::string& k : kept) s += fmt::format("  {:<14} kept: uniform (depends on shader parameters)\n", k);
+    for (const std::string& f : folded_textures) s += fmt::format("  constant input texture folded: {}\n", f);
+    return s;
+}
+
+BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeOptions& opt) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (opt.spp < 1) throw BakeError(fmt::format("error: --spp must be at least 1 (got {})", opt.spp));
+    if (opt.padding < 0) throw BakeError("error: padding must not be negative");
+    if (!safe_name(opt.material_name))
+        throw BakeError(fmt::format("error: material name '{}' is not usable in a file name", opt.material_name));
+    std::set<std::string> names;
+    for (const BakeTarget& t : targets) {
+        if (!safe_name(t.name)) throw BakeError(fmt::format("error: bake target name '{}' is not usable in a file name", t.name));
+        if (!names.insert(t.name).second) throw BakeError(fmt::format("error: two bake targets are named '{}'", t.name));
+        if (t.term >= m.size()) throw BakeError("error: bake target term out of range");
+        const Term& tt = m.term(t.term);
+        if (!is_numeric(tt.type))
+            throw BakeError(fmt::format("{}: error: bake target '{}' is a {} value, not a number or colour",
+                                        where(m, opt.compile, tt.loc), t.name, type_name(tt.type)));
+    }
+
+    BakeResult result;
+    BakeSummary& sum = result.summary;
+
+    // Partial evaluation: constant input textures fold, then everything above them.
+    std::vector<TermId> roots;
+    for (const BakeTarget& t : targets) roots.push_back(t.term);
+    eval::FoldReport fold;
+    std::vector<TermId> folded = eval::fold_constant_textures(m, roots, opt.compile, &fold);
+    for (const auto& f : fold.textures) sum.folded_textures.push_back(f.file);
+    const std::vector<eval::Variation> var = eval::classify(m);
+
+    std::optional<UvMesh> mesh;
+    if (!opt.mesh_path.empty()) mesh = load_obj(opt.mesh_path);
+    sum.resolution = choose_resolution(opt, mesh ? mesh->world_area : 0, mesh ? mesh->uv_area : 0, &sum.resolution_reason);
+    const int res = sum.resolution;
+    const std::vector<int> tiles = mesh ? mesh->udims : std::vector<int>{1001};
+
+    std::vector<Job> jobs;
+    for (size_t i = 0; i < targets.size(); ++i) {
+        TermId t = folded[i];
+        const Term& tt = m.term(t);
+        const int nch = is_triple(tt.type) ? 3 : 1;
+        switch (var[t]) {
+            case eval::Variation::Constant: {
+                FoldedConstant c;
+                c.name = targets[i].name, c.source = targets[i].term, c.constant = t;
+                m.const_value(t, c.value);
+                sum.constants.push_back(c);
+                result.substitutions.emplace_back(targets[i].term, t);
+                break;
+            }
+            case eval::Variation::Uniform: sum.kept.push_back(targets[i].name); break;
+            case eval::Variation::Position:
+                if (!mesh && !opt.planar)
+                    throw BakeError(fmt::format(
+                        "{}: error: bake target '{}' depends on the position, normal or view (P, N, I); give a mesh "
+                        "(--mesh M.obj) to bake it, or --planar for the planar approximation P = (u, v, 0)",
+                        where(m, opt.compile, m.term(targets[i].term).loc), targets[i].name));
+                jobs.push_back({i, t, nch, var[t]});
+                break;
+            case eval::Variation::UV: jobs.push_back({i, t, nch, var[t]}); break;
+        }
+    }
+    if (jobs.empty()) {
+        sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return result;
+    }
+
+    std::vector<TermId> bake_roots;
+    for (const Job& j : jobs) bake_roots.push_back(j.term);
+    eval::Program prog = [&] {
+        try {
+            return eval::Program::compile(m, bake_roots, opt.compile);
+        } catch (const std::runtime_error& e) {
+            throw BakeError(e.what());
+        }
+    }();
+
+    std::error_code ec;
+    fs::create_directories(opt.out_dir, ec);
+    if (ec) throw BakeError(fmt::format("{}: error: cannot create the output folder: {}", opt.out_dir, ec.message()), true);
+
+    const int k = std::max(1, int(std::lround(std::sqrt(double(opt.spp)))));
+    const int spt = k * k;  // samples per texel
+    const bool need_geometry = mesh.has_value() || opt.planar;
+    std::vector<size_t> nonfinite(jobs.size(), 0);
+    std::vector<std::vector<BakedImage>> images(jobs.size());  // [job][tile]
+    std::optional<tbb::task_arena> arena;
+    if (opt.threads > 0) arena.emplace(opt.threads);
+    else arena.emplace();
+    tbb::enumerable_thread_specific<RowScratch> scratch;
+    Progress progress("bake", tiles.size() * size_t(res));
+
+    for (size_t ti = 0; ti < tiles.size(); ++ti) {
+        const int udim = tiles[ti];
+        const float ou = float(udim_u(udim)), ov = float(udim_v(udim));
+        std::optional<Coverage> cov;
+        if (mesh) cov = rasterize(*mesh, udim, res, res);
+        for (size_t j = 0; j < jobs.size(); ++j) {
+            BakedImage img;
+            img.width = img.height = res, img.channels = jobs[j].channels;
+            img.px.assign(size_t(res) * res * img.channels, 0.0f);
+            images[j].push_back(std::move(img));
+        }
+        arena->execute([&] {
+            tbb::parallel_for(tbb::blocked_range<int>(0, res, 1), [&](const tbb::blocked_range<int>& rows) {
+                RowScratch& rs = scratch.local();
+                const size_t max_lanes = size_t(res) * spt;
+                auto grow = [&](std::vector<float>& a) { if (a.size() < max_lanes) a.resize(max_lanes); };
+                grow(rs.u), grow(rs.v);
+                if (need_geometry)
+                    for (int c = 0; c < 3; ++c) grow(rs.P[c]), grow(rs.N[c]), grow(rs.I[c]);
+                rs.out.resize(jobs.size() * 3);
+                for (auto& o : rs.out) grow(o);
+                if (rs.texel.size() < size_t(res)) rs.texel.resize(size_t(res));
+                for (int y = rows.begin(); y < rows.end(); ++y) {
+                    // Lanes: the covered texels of the row, spt samples each.
+                    size_t nt = 0, lane = 0;
+                    for (int x = 0; x < res; ++x) {
+                        int32_t tri = cov ? cov->tri[size_t(y) * res + x] : 0;
+                        if (tri < 0) continue;
+                        rs.texel[nt++] = x;
+                        const uint32_t texel_id = uint32_t(y) * uint32_t(res) + uint32_t(x);
+                        for (int s = 0; s < spt; ++s, ++lane) {
+                            float lu, lv;
+                            if (spt == 1) {
+                                lu = eval::texel_center(x, res), lv = eval::texel_center(y, res);
+                            } else {
+                                lu = (float(x) + (float(s % k) + jitter(udim, texel_id, s, 0)) / float(k)) / float(res);
+                                lv = (float(y) + (float(s / k) + jitter(udim, texel_id, s, 1)) / float(k)) / float(res);
+                            }
+                            rs.u[lane] = ou + lu, rs.v[lane] = ov + lv;
+                            if (mesh) {
+                                float P[3], N[3];
+                                interpolate(*mesh, tri, udim, lu, lv, P, N);
+                                for (int c = 0; c < 3; ++c) rs.P[c][lane] = P[c], rs.N[c][lane] = N[c], rs.I[c][lane] = -N[c];
+                            } else if (opt.planar) {
+                                rs.P[0][lane] = rs.u[lane], rs.P[1][lane] = rs.v[lane], rs.P[2][lane] = 0;
+                                rs.N[0][lane] = 0, rs.N[1][lane] = 0, rs.N[2][lane] = 1;
+                                rs.I[0][lane] = 0, rs.I[1][lane] = 0, rs.I[2][lane] = -1;
+                            }
+                        }
+                    }
+                    if (lane > 0) {
+                        eval::Inputs in;
+                        in.n = lane;
+                        in.u = rs.u.data(), in.v = rs.v.data();
+                        if (need_geometry)
+                            for (int c = 0; c < 3; ++c) in.P[c] = rs.P[c].data(), in.N[c] = rs.N[c].data(), in.I[c] = rs.I[c].data();
+                        std::vector<std::array<float*, 3>> outp(jobs.size());
+                        for (size_t j = 0; j < jobs.size(); ++j)
+                            for (int c = 0; c < 3; ++c) outp[j][c] = rs.out[j * 3 + c].data();
+                        rs.ev.run(prog, in,
+                                  std::span<float* const[3]>(reinterpret_cast<float* const(*)[3]>(outp.data()), outp.size()));
+                        // Average the samples of each texel; an Inf sample (FLT_MAX after the
+                        // evaluator's scrub) makes its texel that marker.
+                        for (size_t j = 0; j < jobs.size(); ++j) {
+                            BakedImage& img = images[j][ti];
+                            const int nc = img.channels;
+                            for (int c = 0; c < nc; ++c) {
+                                const float* o = rs.out[j * 3 + c].data();
+                                for (size_t t = 0; t < nt; ++t) {
+                                    float acc = 0, marker = 0;
+                                    for (int s = 0; s < spt; ++s) {
+                                        float x = o[t * spt + s];
+                                        if (x == FLT_MAX || x == -FLT_MAX) marker = x;
+                                        acc += x;
+                                    }
+                                    float val = marker != 0 ? marker : (spt == 1 ? acc : acc / float(spt));
+                                    img.px[(size_t(y) * res + rs.texel[t]) * nc + c] = val;
+                                }
+                            }
+                        }
+                    }
+                    if (opt.progress) progress.advance();
+                }
+            });
+        });
+        for (RowScratch& rs : scratch) {
+            for (size_t j = 0; j < jobs.size(); ++j) nonfinite[j] += rs.ev.nonfinite_count(j);
+            rs.ev.reset_counts();
+        }
+        if (cov) {
+            sum.texels += cov->covered;
+            for (size_t j = 0; j < jobs.size(); ++j) {
+                std::vector<uint8_t> mask(cov->tri.size());
+                for (size_t i = 0; i < mask.size(); ++i) mask[i] = cov->tri[i] >= 0;
+                BakedImage& img = images[j][ti];
+                dilate(img.px.data(), res, res, img.channels, mask, opt.padding);
+            }
+        } else {
+            sum.texels += size_t(res) * res;
+        }
+    }
+    progress.finish();
+
+    // Write the files and build the substitutes.
+    const std::string linear = eval::ColorConfig::process()->linear_name();
+    for (size_t j = 0; j < jobs.size(); ++j) {
+        const BakeTarget& tg = targets[jobs[j].target];
+        BakedTexture bt;
+        bt.name = tg.name;
+        bt.source = tg.term;
+        bt.width = bt.height = res;
+        bt.channels = jobs[j].channels;
+        bt.variation = eval::variation_name(jobs[j].var);
+        bt.nonfinite = nonfinite[j];
+        bt.udims = tiles;
+        const std::string stem = opt.material_name + "_" + tg.name;
+        const bool multi = tiles.size() > 1 || tiles[0] != 1001;
+        bt.path = (fs::path(opt.out_dir) / (multi ? stem + ".<UDIM>.exr" : stem + ".exr")).string();
+        std::string expr = tg.expression;
+        if (expr.empty()) print_term(m, jobs[j].term, expr, 0);
+        ExrWriteOptions wo;
+        wo.compression = opt.compression;
+        wo.format = opt.format;
+        wo.mipmap = opt.mipmap;
+        wo.metadata = {{"closure_lod:source", opt.source_label.empty() ? m.source_path : opt.source_label},
+                       {"closure_lod:material", m.name},
+                       {"closure_lod:target", tg.name},
+                       {"closure_lod:expression", expr},
+                       {"closure_lod:colorspace", linear},
+                       {"oiio:ColorSpace", linear},
+                       {"closure_lod:spp", std::to_string(spt)}};
+        for (size_t ti = 0; ti < tiles.size(); ++ti) {
+            std::string file = (fs::path(opt.out_dir) / (multi ? fmt::format("{}.{}.exr", stem, tiles[ti]) : stem + ".exr")).string();
+            ExrWriteReport wr = write_exr(file, images[j][ti], wo);
+            bt.is_float |= wr.is_float;
+            bt.format_reason = wr.reason;
+            bt.clamped += wr.clamped;
+            bt.files.push_back(file);
+            images[j][ti].px = {};
+        }
+        sum.nonfinite += bt.nonfinite;
+        const Term& src = m.term(tg.term);
+        TermId tex = m.call(Fn::Texture, is_triple(src.type) ? src.type : Type::Float,
+                            {m.const_string(bt.path), m.global(GlobalId::u), m.global(GlobalId::v)}, src.loc);
+        bt.texture_term = tex;
+        result.substitutions.emplace_back(tg.term, tex);
+        sum.textures.push_back(std::move(bt));
+    }
+    sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+}
+
+}  // namespace cl::bake

@@ -1,0 +1,134 @@
+// closure-lod batch DIR|MANIFEST --target NAME -o OUT [-j N] [--shard i/n]: the
+// pipeline mode. Every material is parsed, rewritten to the target and written as OSL
+// with a JSON report; a failing material is reported and the rest go on; unchanged
+// materials (by content hash of the input, its includes, the rule set and the
+// options) are skipped.
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include "cli/command.h"
+#include "core/atomic_file.h"
+#include "emit/emit_osl.h"
+#include "frontend/frontend.h"
+#include "pipeline/batch.h"
+#include "pipeline/content_hash.h"
+#include "rewrite/rewriter.h"
+
+namespace cl::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BatchArgs {
+    std::string input, target, rules, out = "out/batch", shard = "0/1";
+    int jobs = 0;
+    bool no_incremental = false;
+};
+
+size_t count_lobes(const Material& m) { return m.root == kNoTerm ? 0 : m.summands(m.root).size(); }
+
+pipeline::MaterialOutcome process_one(const pipeline::BatchItem& item, const rw::RuleSet& rs, const BatchArgs& a) {
+    pipeline::MaterialOutcome out;
+    SourceManager sm;
+    Diagnostics diag(sm);
+    FrontendOptions fo;
+    fo.include_dirs = default_include_dirs(item.path);
+    std::unique_ptr<Material> m = load_shader_file(item.path, sm, diag, fo);
+    for (size_t f = 1; f <= sm.file_count(); ++f)
+        if (fs::is_regular_file(sm.name(static_cast<uint32_t>(f)))) out.deps.push_back(sm.name(static_cast<uint32_t>(f)));
+    if (!m || m->root == kNoTerm) {
+        out.ok = false;
+        out.error = m ? item.path + ": error: the shader produces no closure" : diag.format_all();
+        if (!out.error.empty() && out.error.back() == '\n') out.error.pop_back();
+        return out;
+    }
+    size_t lobes_in = count_lobes(*m), terms_in = m->size();
+    std::vector<std::string> approximated;
+    size_t applied = 0;
+    rw::NormalFormValue form = rw::rewrite_in_place(*m, rs, {}, &approximated, &applied);
+    fs::path osl_path = fs::path(a.out) / (item.rel_name + ".osl");
+    if (std::string err = write_file_atomic(osl_path, emit_osl(*m)); !err.empty()) {
+        out.ok = false;
+        out.error = osl_path.string() + ": error: " + err;
+        return out;
+    }
+    out.ok = true;
+    out.report = {{"target", rs.target},
+                  {"normal_form", form.name},
+                  {"output", osl_path.string()},
+                  {"lobes_before", lobes_in},
+                  {"lobes_after", count_lobes(*m)},
+                  {"terms_before", terms_in},
+                  {"rules_applied", applied},
+                  {"approximated", approximated},
+                  {"notes", m->notes}};
+    return out;
+}
+
+int run_batch_command(const BatchArgs& a) {
+    SourceManager sm;
+    Diagnostics diag(sm);
+    pipeline::Shard shard;
+    std::string err;
+    if (!pipeline::parse_shard(a.shard, shard, err)) {
+        std::fprintf(stderr, "closure-lod batch: error: %s\n", err.c_str());
+        return kExitBadInput;
+    }
+    if (a.target.empty() && a.rules.empty()) {
+        std::fprintf(stderr, "closure-lod batch: error: give --target NAME or --rules FILE\n");
+        return kExitBadInput;
+    }
+    std::string rules_path = a.rules.empty() ? rw::rules_path_for_target(a.target) : a.rules;
+    auto rs = rw::load_rule_set(rules_path, sm, diag);
+    if (!rs) {
+        diag.print(stderr);
+        return kExitBadInput;
+    }
+    auto all = pipeline::collect_batch_inputs(a.input, sm, diag);
+    if (diag.has_errors()) {
+        diag.print(stderr);
+        return kExitBadInput;
+    }
+    auto items = pipeline::select_shard(all, shard);
+    // The fingerprint covers everything but the inputs that decides the outputs.
+    auto rules_hash = pipeline::hash_file(rules_path);
+    pipeline::HashBuilder hb;
+    hb.add("closure-lod 0.1.0").add(rs->target).add(rules_hash ? pipeline::hex64(*rules_hash) : "").add(a.out);
+    pipeline::BatchOptions bo;
+    bo.out_dir = a.out;
+    bo.jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    bo.fingerprint = pipeline::hex64(hb.value());
+    bo.incremental = !a.no_incremental;
+    const rw::RuleSet& rules = *rs;
+    pipeline::BatchSummary s =
+        pipeline::run_batch(items, bo, [&](const pipeline::BatchItem& it) { return process_one(it, rules, a); });
+    for (const auto& m : s.json["materials"])
+        if (m["status"] != "ok") std::fprintf(stderr, "%s\n", m.value("error", std::string("failed")).c_str());
+    std::printf("batch: %zu materials (shard %zu/%zu of %zu): %zu processed, %zu skipped unchanged, %zu failed, %.2f s\n",
+                s.total, shard.index, shard.count, all.size(), s.processed, s.skipped, s.failed, s.seconds);
+    std::printf("batch: reports in %s/ (summary.json, timings.json)\n", a.out.c_str());
+    return s.failed ? kExitFailure : kExitOk;
+}
+
+const Registration reg{Command{
+    "batch", "Simplify every material of a folder or manifest (incremental, sharded, parallel)",
+    [](CLI::App& app) -> std::function<int()> {
+        auto a = std::make_shared<BatchArgs>();
+        app.add_option("input", a->input, "A folder of .osl files or a manifest (one path a line)")->required();
+        app.add_option("-t,--target", a->target, "Target name: rules/<NAME>.rules");
+        app.add_option("--rules", a->rules, "A rule file instead of the shipped one");
+        app.add_option("-o,--output", a->out, "Output folder (default out/batch)");
+        app.add_option("-j,--jobs", a->jobs, "Threads (default: all cores)");
+        app.add_option("--shard", a->shard, "Process shard i of n (i/n, 0-based) of the sorted list");
+        app.add_flag("--no-incremental", a->no_incremental, "Process every material, even unchanged ones");
+        return [a] { return run_batch_command(*a); };
+    }}};
+
+}  // namespace
+
+}  // namespace cl::cli

@@ -1,0 +1,346 @@
+// Evaluator::run: executes a compiled Program over batches of kBatch lanes.
+//
+// Each instruction is one plain loop over the lanes of its registers. The scalar
+// kernels are inline (kernels.h), so arithmetic, comparisons, select, min/max,
+// clamp, mix, floor and friends vectorise at -O2/-O3; transcendental functions call
+// libm per lane. Registers never alias within an instruction (see compile.cpp), so
+// the loops take __restrict pointers.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <stdexcept>
+
+#include "eval/kernels.h"
+#include "eval/program.h"
+
+namespace cl::eval {
+
+namespace {
+
+using Ptr = float* __restrict;
+using CPtr = const float* __restrict;
+
+template <class F>
+inline void map1(Ptr d, CPtr a, size_t n, F f) {
+    for (size_t i = 0; i < n; ++i) d[i] = f(a[i]);
+}
+template <class F>
+inline void map2(Ptr d, CPtr a, CPtr b, size_t n, F f) {
+    for (size_t i = 0; i < n; ++i) d[i] = f(a[i], b[i]);
+}
+template <class F>
+inline void map3(Ptr d, CPtr a, CPtr b, CPtr c, size_t n, F f) {
+    for (size_t i = 0; i < n; ++i) d[i] = f(a[i], b[i], c[i]);
+}
+
+// Scalar built-ins (opcode < kFnEnd).
+void run_scalar(Fn fn, uint16_t nargs, float* const* R, const Instr& in, size_t n) {
+    Ptr d = R[in.d[0]];
+    CPtr a = R[in.s[0]];
+    CPtr b = R[in.s[1]];
+    CPtr c = R[in.s[2]];
+#define CL_U(F, K) \
+    case Fn::F: map1(d, a, n, [](float x) { return k::K(x); }); return;
+#define CL_B(F, K) \
+    case Fn::F: map2(d, a, b, n, [](float x, float y) { return k::K(x, y); }); return;
+#define CL_T(F, K) \
+    case Fn::F: map3(d, a, b, c, n, [](float x, float y, float z) { return k::K(x, y, z); }); return;
+    switch (fn) {
+        CL_U(Neg, neg)
+        CL_B(Add, add)
+        CL_B(Sub, sub)
+        CL_B(Mul, mul)
+        CL_B(Div, div)
+        CL_B(Mod, mod)
+        CL_B(Eq, eq)
+        CL_B(Ne, ne)
+        CL_B(Lt, lt)
+        CL_B(Le, le)
+        CL_B(Gt, gt)
+        CL_B(Ge, ge)
+        CL_B(And, and_)
+        CL_B(Or, or_)
+        CL_U(Not, not_)
+        CL_T(Select, select)
+        CL_U(Sin, sin_)
+        CL_U(Cos, cos_)
+        CL_U(Tan, tan_)
+        CL_U(Asin, asin_)
+        CL_U(Acos, acos_)
+        CL_U(Atan, atan_)
+        CL_B(Atan2, atan2_)
+        CL_U(Sinh, sinh_)
+        CL_U(Cosh, cosh_)
+        CL_U(Tanh, tanh_)
+        CL_U(Exp, exp_)
+        CL_U(Exp2, exp2_)
+        CL_U(Expm1, expm1_)
+        case Fn::Log:
+            if (nargs == 2) map2(d, a, b, n, [](float x, float y) { return k::logb_(x, y); });
+            else map1(d, a, n, [](float x) { return k::log_(x); });
+            return;
+        CL_U(Log2, log2_)
+        CL_U(Log10, log10_)
+        CL_B(Pow, pow_)
+        CL_U(Sqrt, sqrt_)
+        CL_U(InverseSqrt, inversesqrt)
+        CL_U(Cbrt, cbrt_)
+        CL_U(Abs, abs_)
+        CL_U(Fabs, abs_)
+        CL_U(Sign, sign)
+        CL_U(Floor, floor_)
+        CL_U(Ceil, ceil_)
+        CL_U(Round, round_)
+        CL_U(Trunc, trunc_)
+        CL_B(Fmod, fmod_)
+        CL_B(Min, min_)
+        CL_B(Max, max_)
+        CL_T(Clamp, clamp)
+        CL_T(Mix, mix)
+        CL_B(Step, step)
+        CL_T(Smoothstep, smoothstep)
+        CL_T(Linearstep, linearstep)
+        case Fn::SmoothLinearstep: {
+            CPtr e = R[in.s[3]];
+            for (size_t i = 0; i < n; ++i) d[i] = k::smooth_linearstep(a[i], b[i], c[i], e[i]);
+            return;
+        }
+        CL_U(Radians, radians)
+        CL_U(Degrees, degrees)
+        case Fn::Hypot:
+            if (nargs == 3) map3(d, a, b, c, n, [](float x, float y, float z) { return k::hypot3(x, y, z); });
+            else map2(d, a, b, n, [](float x, float y) { return k::hypot2(x, y); });
+            return;
+        CL_U(Erf, erf_)
+        CL_U(Erfc, erfc_)
+        CL_U(IsNan, isnan_)
+        CL_U(IsInf, isinf_)
+        CL_U(IsFinite, isfinite_)
+        CL_B(BitAnd, bitand_)
+        CL_B(BitOr, bitor_)
+        CL_B(BitXor, bitxor_)
+        CL_B(Shl, shl)
+        CL_B(Shr, shr)
+        CL_U(BitNot, bitnot_)
+        default: throw std::logic_error(fmt::format("evaluator: no kernel for '{}'", builtin_info(fn).name));
+    }
+#undef CL_U
+#undef CL_B
+#undef CL_T
+}
+
+inline k::V3 load3(float* const* R, const uint32_t* s, size_t i) { return {R[s[0]][i], R[s[1]][i], R[s[2]][i]}; }
+inline void store3(float* const* R, const uint32_t* d, size_t i, k::V3 v) {
+    R[d[0]][i] = v.x, R[d[1]][i] = v.y, R[d[2]][i] = v.z;
+}
+
+}  // namespace
+
+struct Evaluator::Scratch {
+    std::vector<float> temps, consts;
+    std::vector<float> zeros = std::vector<float>(kBatch, 0.0f), ones = std::vector<float>(kBatch, 1.0f);
+    std::vector<float> time = std::vector<float>(kBatch, 0.0f);
+    std::vector<float*> R;
+    uint64_t serial = 0;
+};
+
+Evaluator::Evaluator() : s_(std::make_unique<Scratch>()) {}
+Evaluator::~Evaluator() = default;
+
+void Evaluator::run(const Program& prog, const Inputs& in, std::span<float* const[3]> out) {
+    const Program::Impl& p = *prog.impl();
+    Scratch& s = *s_;
+    if (out.size() < p.root_channels.size()) throw std::invalid_argument("Evaluator::run: too few outputs");
+    const uint32_t nconst = static_cast<uint32_t>(p.consts.size());
+    const uint32_t ibase = p.input_base();
+    if (s.serial != p.serial) {
+        s.temps.assign(size_t(p.temps) * kBatch, 0.0f);
+        s.consts.resize(size_t(nconst) * kBatch);
+        for (uint32_t c = 0; c < nconst; ++c) std::fill_n(s.consts.data() + size_t(c) * kBatch, kBatch, p.consts[c]);
+        s.R.assign(ibase + kInCount, nullptr);
+        for (uint32_t r = 0; r < p.temps; ++r) s.R[r] = s.temps.data() + size_t(r) * kBatch;
+        for (uint32_t c = 0; c < nconst; ++c) s.R[p.temps + c] = s.consts.data() + size_t(c) * kBatch;
+        s.serial = p.serial;
+    }
+    std::fill(s.time.begin(), s.time.end(), in.time);
+    if (per_root_.size() < p.root_channels.size()) per_root_.resize(p.root_channels.size(), 0);
+    float* const* R = s.R.data();
+    float* zeros = s.zeros.data();
+    float* ones = s.ones.data();
+    // Inputs are read in place: the input registers point into the caller's arrays.
+    auto bind = [&](uint32_t ch, const float* src, size_t off, float* fallback) {
+        s.R[ibase + ch] = src ? const_cast<float*>(src) + off : fallback;
+    };
+    std::string err;
+    for (size_t off = 0; off < in.n; off += kBatch) {
+        const size_t n = std::min(kBatch, in.n - off);
+        bind(kInU, in.u, off, zeros);
+        bind(kInV, in.v, off, zeros);
+        const bool has_n = in.N[0] || in.N[1] || in.N[2];
+        for (int c = 0; c < 3; ++c) {
+            bind(kInP0 + c, in.P[c], off, zeros);
+            bind(kInN0 + c, in.N[c], off, c == 2 ? ones : zeros);
+            // Ng defaults to N.
+            if (in.Ng[c]) bind(kInNg0 + c, in.Ng[c], off, zeros);
+            else s.R[ibase + kInNg0 + c] = s.R[ibase + kInN0 + c];
+            bind(kInI0 + c, in.I[c], off, zeros);
+            bind(kInDPdu0 + c, in.dPdu[c], off, zeros);
+            bind(kInDPdv0 + c, in.dPdv[c], off, zeros);
+        }
+        (void)has_n;
+        s.R[ibase + kInTime] = s.time.data();
+        s.R[ibase + kInZero] = zeros;
+        s.R[ibase + kInOne] = ones;
+
+        for (const Instr& ins : p.code) {
+            if (ins.op < kFnEnd) {
+                run_scalar(static_cast<Fn>(ins.op), ins.nargs, R, ins, n);
+                continue;
+            }
+            switch (static_cast<Opc>(ins.op)) {
+                case Opc::Copy: std::copy_n(R[ins.s[0]], n, R[ins.d[0]]); break;
+                case Opc::IDiv: map2(R[ins.d[0]], R[ins.s[0]], R[ins.s[1]], n, k::idiv); break;
+                case Opc::IMod: map2(R[ins.d[0]], R[ins.s[0]], R[ins.s[1]], n, k::imod); break;
+                case Opc::ToInt: map1(R[ins.d[0]], R[ins.s[0]], n, k::to_int); break;
+                case Opc::TriEq:
+                case Opc::TriNe: {
+                    const bool want = static_cast<Opc>(ins.op) == Opc::TriEq;
+                    for (size_t i = 0; i < n; ++i) {
+                        bool e = R[ins.s[0]][i] == R[ins.s[3]][i] && R[ins.s[1]][i] == R[ins.s[4]][i] &&
+                                 R[ins.s[2]][i] == R[ins.s[5]][i];
+                        R[ins.d[0]][i] = e == want ? 1.0f : 0.0f;
+                    }
+                    break;
+                }
+                case Opc::Dot: {
+                    Ptr d = R[ins.d[0]];
+                    CPtr ax = R[ins.s[0]], ay = R[ins.s[1]], az = R[ins.s[2]];
+                    CPtr bx = R[ins.s[3]], by = R[ins.s[4]], bz = R[ins.s[5]];
+                    for (size_t i = 0; i < n; ++i) d[i] = ax[i] * bx[i] + ay[i] * by[i] + az[i] * bz[i];
+                    break;
+                }
+                case Opc::Cross:
+                    for (size_t i = 0; i < n; ++i)
+                        store3(R, ins.d, i, k::cross(load3(R, ins.s, i), load3(R, ins.s + 3, i)));
+                    break;
+                case Opc::Length:
+                    for (size_t i = 0; i < n; ++i) R[ins.d[0]][i] = k::length(load3(R, ins.s, i));
+                    break;
+                case Opc::Distance:
+                    for (size_t i = 0; i < n; ++i)
+                        R[ins.d[0]][i] = k::distance(load3(R, ins.s, i), load3(R, ins.s + 3, i));
+                    break;
+                case Opc::Normalize:
+                    for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::normalize(load3(R, ins.s, i)));
+                    break;
+                case Opc::Faceforward:
+                    for (size_t i = 0; i < n; ++i)
+                        store3(R, ins.d, i,
+                               k::faceforward(load3(R, ins.s, i), load3(R, ins.s + 3, i), load3(R, ins.s + 6, i)));
+                    break;
+                case Opc::Reflect:
+                    for (size_t i = 0; i < n; ++i)
+                        store3(R, ins.d, i, k::reflect(load3(R, ins.s, i), load3(R, ins.s + 3, i)));
+                    break;
+                case Opc::Refract:
+                    for (size_t i = 0; i < n; ++i)
+                        store3(R, ins.d, i, k::refract(load3(R, ins.s, i), load3(R, ins.s + 3, i), R[ins.s[6]][i]));
+                    break;
+                case Opc::Rotate:
+                    for (size_t i = 0; i < n; ++i)
+                        store3(R, ins.d, i,
+                               k::rotate(load3(R, ins.s, i), R[ins.s[3]][i], load3(R, ins.s + 6, i),
+                                         load3(R, ins.s + 9, i)));
+                    break;
+                case Opc::Luminance:
+                    for (size_t i = 0; i < n; ++i) R[ins.d[0]][i] = k::luminance(load3(R, ins.s, i));
+                    break;
+                case Opc::Blackbody:
+                    for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::blackbody(R[ins.s[0]][i]));
+                    break;
+                case Opc::Wavelength:
+                    for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::wavelength_color(R[ins.s[0]][i]));
+                    break;
+                case Opc::Transformc: {
+                    const ColorOp& co = p.color_ops[ins.aux];
+                    auto from = static_cast<k::ColorModel>(co.from), to = static_cast<k::ColorModel>(co.to);
+                    for (size_t i = 0; i < n; ++i)
+                        store3(R, ins.d, i, k::from_rgb(to, k::to_rgb(from, load3(R, ins.s, i))));
+                    break;
+                }
+                case Opc::Backfacing:
+                    for (size_t i = 0; i < n; ++i)
+                        R[ins.d[0]][i] = k::dot(load3(R, ins.s, i), load3(R, ins.s + 3, i)) > 0.0f ? 1.0f : 0.0f;
+                    break;
+                case Opc::Noise: {
+                    const NoiseOp& no = p.noise_ops[ins.aux];
+                    const float* pt[4] = {R[ins.s[0]], R[ins.s[1]], R[ins.s[2]], R[ins.s[3]]};
+                    const float* per[4] = {R[ins.s[4]], R[ins.s[5]], R[ins.s[6]], R[ins.s[7]]};
+                    float* o[3] = {R[ins.d[0]], R[ins.d[1]], R[ins.d[2]]};
+                    noise_batch(no.kind, no.dims, no.periodic, no.channels, n, pt, per, o);
+                    break;
+                }
+                case Opc::Texture:
+                case Opc::Environment: {
+                    const TextureOpDesc& td = p.texture_ops[ins.aux];
+                    float* o[3] = {R[ins.d[0]], R[ins.d[1]], R[ins.d[2]]};
+                    bool ok;
+                    if (static_cast<Opc>(ins.op) == Opc::Texture) {
+                        const float* dv[4] = {R[ins.s[4]], R[ins.s[5]], R[ins.s[6]], R[ins.s[7]]};
+                        ok = td.cache->lookup(td.id, td.opt, td.color.get(), n, R[ins.s[0]], R[ins.s[1]],
+                                              td.has_derivs ? dv : nullptr, td.channels, o, err);
+                    } else {
+                        const float* dir[3] = {R[ins.s[0]], R[ins.s[1]], R[ins.s[2]]};
+                        ok = td.cache->environment(td.id, td.opt, td.color.get(), n, dir, td.channels, o, err);
+                    }
+                    if (!ok) throw std::runtime_error(p.texture_where[ins.aux] + ": error: " + err);
+                    break;
+                }
+                case Opc::Store: {
+                    const size_t root = ins.aux / 3, ch = ins.aux % 3;
+                    Ptr d = out[root][ch] + off;
+                    CPtr a = R[ins.s[0]];
+                    size_t bad = 0;
+                    // NaN -> 0, +-Inf -> +-FLT_MAX (the contract of evaluator.h), on the
+                    // bits with integer selects so that the loop vectorises.
+                    const uint32_t* ab = reinterpret_cast<const uint32_t*>(a);
+                    uint32_t* db = reinterpret_cast<uint32_t*>(d);
+                    uint32_t nbad = 0;
+                    for (size_t i = 0; i < n; ++i) {
+                        uint32_t b = ab[i];
+                        uint32_t nonfinite = (b & 0x7f800000u) == 0x7f800000u;
+                        uint32_t nan = nonfinite & ((b & 0x007fffffu) != 0);
+                        uint32_t repl = nan ? 0u : ((b & 0x80000000u) | 0x7f7fffffu);
+                        db[i] = nonfinite ? repl : b;
+                        nbad += nonfinite;
+                    }
+                    bad = nbad;
+                    nonfinite_ += bad;
+                    per_root_[root] += bad;
+                    break;
+                }
+            }
+        }
+    }
+}
+
+std::string Program::Impl::describe() const {
+    std::string s;
+    auto name = [&](uint32_t r) {
+        if (r < temps) return fmt::format("t{}", r);
+        if (r < input_base()) return fmt::format("{}", consts[r - temps]);
+        static const char* in[] = {"u",   "v",   "P.x",  "P.y",  "P.z",  "N.x",  "N.y",  "N.z",
+                                   "Ng.x", "Ng.y", "Ng.z", "I.x", "I.y", "I.z", "dPdu.x", "dPdu.y",
+                                   "dPdu.z", "dPdv.x", "dPdv.y", "dPdv.z", "time", "0", "1"};
+        return std::string(in[r - input_base()]);
+    };
+    for (const Instr& in : code) {
+        std::string op = in.op < kFnEnd ? std::string(builtin_info(static_cast<Fn>(in.op)).name)
+                                        : fmt::format("op{}", in.op - kFnEnd);
+        s += fmt::format("{} {} <- {} {} {}\n", op, name(in.d[0]), name(in.s[0]), name(in.s[1]), name(in.s[2]));
+    }
+    return s;
+}
+
+}  // namespace cl::eval

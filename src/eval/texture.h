@@ -1,0 +1,121 @@
+#pragma once
+// texture() and environment() lookups through one OpenImageIO TextureSystem per
+// process (filtering, wrap modes, MIP-maps), with colour conversion to scene-linear
+// (color.h) and a direct path for texel-exact lookups.
+//
+// Semantics (see also noise.h and kernels.h):
+//  - Coordinates follow OIIO/OSL: s to the right, t downwards from the top row.
+//  - The evaluator has no ray differentials: lookups are point samples (derivatives
+//    0, so MIP level 0) unless the call passes explicit dsdx, dtdx, dsdy, dtdy. With
+//    zero derivatives OIIO's "smartcubic" would always take its magnification branch
+//    and B-spline blur every texel, so the default interpolation here is bilinear;
+//    "interp" "cubic" (or "smartcubic" with explicit derivatives) gives OIIO's bicubic.
+//  - A lookup whose points all sit exactly on the texel centres of MIP level 0
+//    (bakes at the texture's own resolution) copies texels instead of filtering.
+//    That gives the bilinear result bit for bit, and costs a memory copy.
+//  - Colour: the file's "oiio:ColorSpace" (or the "colorspace" option of the call)
+//    is converted to scene-linear. Texels on the direct path are converted exactly;
+//    filtered results are converted after filtering (exact for linear files, a
+//    small error on the blend of non-linear texels).
+//  - A file that cannot be opened is an error at compile time, unless the call
+//    gives "missingcolor", which is then returned (OSL behaviour).
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/oiioversion.h>
+
+OIIO_NAMESPACE_BEGIN
+class TextureSystem;
+OIIO_NAMESPACE_END
+
+namespace cl::eval {
+
+class ColorConfig;
+class ColorTransform;
+
+enum class Wrap : uint8_t { Default, Black, Clamp, Periodic, Mirror };
+enum class Interp : uint8_t { Closest, Linear, Cubic, SmartCubic };
+
+// The constant options of one texture() call.
+struct TextureOptions {
+    Wrap swrap = Wrap::Default, twrap = Wrap::Default;
+    Interp interp = Interp::Linear;
+    float sblur = 0, tblur = 0, swidth = 1, twidth = 1;
+    float fill = 0;
+    int firstchannel = 0;
+    bool has_missing = false;
+    float missing[4] = {0, 0, 0, 1};  // missingcolor (rgb), missingalpha
+    std::string colorspace;            // overrides the file's declared space when set
+};
+
+bool wrap_from_name(const std::string& name, Wrap& w);      // "black", "clamp", "periodic", "mirror", "default"
+bool interp_from_name(const std::string& name, Interp& i);  // "closest", "linear", "cubic", "smartcubic"
+
+// What is known about an opened file.
+struct TextureInfo {
+    std::string path;        // resolved path
+    bool found = false;
+    int width = 0, height = 0, channels = 0, levels = 0;
+    bool full_window = true;  // data window == display window, origin 0 (needed by the direct path)
+    std::string colorspace;  // declared ("oiio:ColorSpace"), may be empty
+};
+
+// Resolves `name` (from a shader) against the allowed roots. A relative name is
+// tried in each root; an absolute one must lie inside a root. The result is a
+// normalised path inside a root; symbolic links are resolved before the check.
+// Returns false with `error` set when the name escapes every root ("../" or a link).
+// A name that stays inside a root but does not exist resolves to the first root.
+bool resolve_texture_path(const std::string& name, const std::vector<std::string>& roots, std::string& path,
+                          std::string& error);
+
+class TextureCache {
+public:
+    // color: the colour config; null means ColorConfig::process().
+    explicit TextureCache(std::shared_ptr<const ColorConfig> color = nullptr);
+    ~TextureCache();
+    TextureCache(const TextureCache&) = delete;
+    TextureCache& operator=(const TextureCache&) = delete;
+
+    // The process-wide cache (one TextureSystem per process).
+    static TextureCache& process();
+
+    // Opens a resolved path (or finds it opened); returns its id. Never throws: a
+    // missing file gives an id whose info().found is false.
+    int open(const std::string& path);
+    const TextureInfo& info(int id) const;
+    // The colour conversion for file `id` under `opt` (null when none); throws
+    // std::runtime_error for an unknown colour space.
+    std::shared_ptr<const ColorTransform> color_transform(int id, const TextureOptions& opt) const;
+
+    // n lookups; out[c] for c < nch. derivs: null, or dsdx, dtdx, dsdy, dtdy arrays.
+    // Returns false with `error` set when OIIO fails.
+    bool lookup(int id, const TextureOptions& opt, const ColorTransform* cc, size_t n, const float* s,
+                const float* t, const float* const* derivs, int nch, float* const* out, std::string& error);
+    // n lookups by direction R (lat-long environment maps).
+    bool environment(int id, const TextureOptions& opt, const ColorTransform* cc, size_t n, const float* const R[3],
+                     int nch, float* const* out, std::string& error);
+
+    // MIP level 0 of file `id`, interleaved float texels converted by cc, held in
+    // memory after the first call (shared with the direct path, so a file is decoded
+    // once); null when the file is missing, too large (over 64 Mtexels) or has a
+    // data window that is not the full image.
+    const float* level0(int id, const ColorTransform* cc);
+
+    // Drops the resident copies and the OIIO cache entries (for tests and benches
+    // that rewrite a file under the same name).
+    void invalidate_all();
+
+    // Counters since construction: lanes served by the direct path and by OIIO.
+    size_t direct_lanes() const;
+    size_t filtered_lanes() const;
+
+    OIIO::TextureSystem* system() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cl::eval

@@ -1,0 +1,101 @@
+#include "render/bsdf.h"
+
+#include <cfloat>
+#include <cmath>
+
+namespace cl::render {
+namespace {
+
+// Overflow of weight x value (huge weights on a sharp peak) saturates at FLT_MAX, so
+// no Inf leaves the BSDF; NaN never arises from finite, non-negative factors.
+inline Rgb saturate(Rgb c) {
+    for (int i = 0; i < 3; ++i)
+        if (!(c[i] <= FLT_MAX)) c[i] = std::isnan(c[i]) ? 0.0f : FLT_MAX;
+    return c;
+}
+
+}  // namespace
+
+void Bsdf::add(const Lobe& lobe, Rgb weight) {
+    for (int c = 0; c < 3; ++c)
+        if (!(weight[c] > 0)) weight[c] = 0.0f;  // negative or NaN
+    weight = saturate(weight);
+    if (is_black(weight)) return;
+    if (count_ == kMaxLobes) {
+        ++dropped;
+        return;
+    }
+    Entry& e = entries_[count_++];
+    e.lobe = lobe;
+    e.weight = weight;
+    e.delta = lobe.is_delta();
+}
+
+Rgb Bsdf::albedo(Vec3 wi, size_t first) const {
+    Rgb a(0.0f);
+    for (size_t i = first; i < count_; ++i) a += entries_[i].weight * entries_[i].lobe.albedo(wi);
+    return a;
+}
+
+void Bsdf::prepare(Vec3 wi) {
+    total_select_ = 0;
+    smooth_prob_ = 0;
+    for (size_t i = 0; i < count_; ++i) {
+        Entry& e = entries_[i];
+        float s = average(e.weight * e.lobe.albedo(wi));
+        e.select = std::isfinite(s) && s > 0 ? s : 0.0f;
+        total_select_ += e.select;
+    }
+    if (!(total_select_ > 0) || !std::isfinite(total_select_)) {
+        total_select_ = 0;
+        return;
+    }
+    float inv = 1.0f / total_select_;
+    for (size_t i = 0; i < count_; ++i) {
+        entries_[i].select *= inv;
+        if (!entries_[i].delta) smooth_prob_ += entries_[i].select;
+    }
+}
+
+Rgb Bsdf::eval(Vec3 wi, Vec3 wo, float* pdf) const {
+    Rgb f(0.0f);
+    float p = 0;
+    for (size_t i = 0; i < count_; ++i) {
+        const Entry& e = entries_[i];
+        if (e.delta) continue;
+        f += e.weight * e.lobe.eval(wi, wo);
+        if (e.select > 0) p += e.select * e.lobe.pdf(wi, wo);
+    }
+    if (pdf) *pdf = std::isfinite(p) ? p : FLT_MAX;
+    return saturate(f);
+}
+
+bool Bsdf::sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
+    if (!(total_select_ > 0)) return false;
+    size_t pick = count_;
+    float acc = 0;
+    for (size_t i = 0; i < count_; ++i) {
+        if (entries_[i].select <= 0) continue;
+        acc += entries_[i].select;
+        pick = i;
+        if (u_select < acc) break;
+    }
+    if (pick == count_) return false;
+    const Entry& e = entries_[pick];
+    LobeSample ls;
+    if (!e.lobe.sample(wi, u, ls)) return false;
+    s.wo = ls.wo;
+    s.eta = ls.eta;
+    s.delta = ls.delta;
+    if (ls.delta) {
+        s.pdf = 0;
+        s.weight = saturate(e.weight * ls.weight * (1.0f / e.select));
+    } else {
+        Rgb f = eval(wi, ls.wo, &s.pdf);
+        if (!(s.pdf > 0)) return false;
+        s.weight = saturate(f * (1.0f / s.pdf));
+    }
+    return is_finite(s.weight);
+}
+
+}  // namespace cl::render

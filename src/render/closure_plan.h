@@ -1,0 +1,63 @@
+#pragma once
+// The closure of a material, flattened once into a plan the tracer runs per hit.
+//
+// The plan is the material's closure DAG as nested lists: a node is a list of items,
+// an item is an optional weight and either one catalog closure (with its arguments)
+// or a layer(top, base) of two nodes. Every weight and argument that is not a
+// constant (or the plain shading normal N) becomes a root of ONE compiled evaluator
+// program, so a hit costs one evaluator run plus a walk of the plan:
+//   Sum     -> the lobes of every item, each weight multiplied in;
+//   Scale   -> weight x the closure's lobes;
+//   Layer   -> the top's lobes, then the base's lobes weighted by 1 - albedo(top, wi);
+//              inside a layer top, dielectric_bsdf and generalized_schlick_bsdf keep
+//              their reflection only (their transmission is the base, MaterialX);
+//   emission() / uniform_edf -> the hit's emitted radiance.
+// Closures the tracer does not model (volumes, holdout, debug, hair, ...) contribute
+// nothing and are listed in notes().
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "algebra/material.h"
+#include "eval/evaluator.h"
+#include "render/bsdf.h"
+
+namespace cl::render {
+
+// The surface attributes the plan needs at a hit, in world space.
+struct ShadingPoint {
+    Vec3 P, N, Ng, I;  // I: the incident ray direction (towards the surface)
+    Vec3 dPdu, dPdv;
+    float u = 0, v = 0;
+};
+
+// Per-thread scratch for ClosurePlan::shade (evaluator state and root values).
+struct ShadeScratch {
+    eval::Evaluator evaluator;
+    std::vector<float> values;  // 3 floats per root
+};
+
+class ClosurePlan {
+public:
+    // Throws std::runtime_error ("file:line:col: ...") for a non-constant string
+    // argument, an unknown distribution name, or an evaluator compile error.
+    ClosurePlan(const Material& m, const eval::CompileOptions& opt = {});
+    ~ClosurePlan();
+    ClosurePlan(ClosurePlan&&) noexcept;
+    ClosurePlan& operator=(ClosurePlan&&) noexcept;
+
+    // Fills `bsdf` with the weighted lobes and the emission at `sp`. wi = -sp.I.
+    void shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsdf) const;
+    bool may_emit() const;        // the closure has an emission term
+    bool may_scatter() const;     // the closure has a lobe
+    bool varies() const;          // needs the evaluator per hit
+    const std::vector<std::string>& notes() const;
+    size_t nonfinite_count() const;  // non-finite weights or arguments seen (guarded to 0)
+
+    struct Impl;
+
+private:
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cl::render

@@ -1,0 +1,38 @@
+#pragma once
+// The environment: nothing, a constant radiance, or a lat-long map with the mapping
+// of the reference README 1.4 (u = atan2(dx, -dz) / 2pi, v = acos(dy) / pi; columns
+// texel-centred and periodic, rows POLE-ALIGNED: row 0 on +Y, row H-1 on -Y).
+//
+// Importance sampling: the bilinear patches between texel centres (W x (H-1) cells in
+// (u, v), offset by half a column) are chosen with probability proportional to the
+// mean luminance of their four corner texels times the solid angle of the row, then a
+// point is drawn uniformly in (u, v). A patch whose corners are all black is never
+// chosen and has zero radiance, so the estimator is unbiased.
+#include "render/distribution.h"
+#include "render/image.h"
+
+namespace cl::render {
+
+class Environment {
+public:
+    Environment() = default;
+    static Environment constant(Rgb radiance);
+    static Environment latlong(ImageRgb map, float scale);
+
+    // False for a black environment: escaping rays get 0 and no light is sampled.
+    bool present() const { return kind_ != Kind::None; }
+    // Radiance seen when looking along the unit direction d.
+    Rgb eval(Vec3 d) const;
+    // Draws a direction; returns its radiance, sets the solid-angle pdf (0 = failed).
+    Rgb sample(float u1, float u2, Vec3* d, float* pdf) const;
+    float pdf(Vec3 d) const;
+
+private:
+    enum class Kind { None, Constant, LatLong } kind_ = Kind::None;
+    Rgb constant_;
+    ImageRgb map_;
+    float scale_ = 1;
+    Distribution2D dist_;
+};
+
+}  // namespace cl::render

@@ -1,0 +1,188 @@
+#pragma once
+// The lobe interface: every BSDF of the catalog as a small value type with the same
+// four operations, in the lobe's local frame (+z = its normal):
+//   eval(wi, wo)            f(wi, wo) |cos_o|   (the cosine-weighted BSDF value)
+//   pdf(wi, wo)             solid-angle density of sample() (0 for delta lobes)
+//   sample(wi, u, out)      draws wo; sets out.weight = eval / pdf (or the delta weight)
+//   albedo(wi)              directional albedo, for lobe selection and layer() weights
+// wi points towards the viewer (previous vertex), wo towards the light (next vertex),
+// as in the reference README 1.6. `Lobe` wraps them in a std::variant with the frame:
+// no virtual calls and no heap allocation per hit.
+#include <variant>
+
+#include "render/fresnel.h"
+#include "render/math.h"
+#include "render/microfacet.h"
+
+namespace cl::render {
+
+struct LobeSample {
+    Vec3 wo;
+    Rgb weight;       // eval / pdf for smooth lobes; the full throughput factor for delta
+    float pdf = 0;    // 0 for delta lobes
+    float eta = 1;    // relative IOR crossed (eta_t / eta_i), 1 unless refracted
+    bool delta = false;
+};
+
+// Lambertian reflection, f = 1/pi. Also the documented approximation of subsurface.
+struct DiffuseLobe {
+    static constexpr bool kDelta = false;
+    Rgb eval(Vec3 wi, Vec3 wo) const;
+    float pdf(Vec3 wi, Vec3 wo) const;
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
+    Rgb albedo(Vec3 wi) const;
+};
+
+// Lambertian transmission to the other side of N, from either side.
+struct TranslucentLobe {
+    static constexpr bool kDelta = false;
+    Rgb eval(Vec3 wi, Vec3 wo) const;
+    float pdf(Vec3 wi, Vec3 wo) const;
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
+    Rgb albedo(Vec3 wi) const;
+};
+
+// Oren-Nayar. `mx` selects MaterialX's qualitative model (roughness r: sigma^2 = r^2,
+// A = 1 - 0.5 s2/(s2+0.33), B = 0.45 s2/(s2+0.09)); otherwise OSL's oren_nayar, the
+// energy-bounded form of Fujii (A = 1/(1 + (pi/2 - 2/3) sigma), B = sigma A).
+struct OrenNayarLobe {
+    static constexpr bool kDelta = false;
+    float sigma = 0;
+    bool mx = false;
+    Rgb eval(Vec3 wi, Vec3 wo) const;
+    float pdf(Vec3 wi, Vec3 wo) const;
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
+    Rgb albedo(Vec3 wi) const;
+};
+
+// Disney / Burley diffuse (not energy conserving: grazing retro-reflection exceeds 1).
+struct BurleyLobe {
+    static constexpr bool kDelta = false;
+    float roughness = 0;
+    Rgb eval(Vec3 wi, Vec3 wo) const;
+    float pdf(Vec3 wi, Vec3 wo) const;
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
+    Rgb albedo(Vec3 wi) const;
+};
+
+// Sheen: Conty-Kulla "Charlie" distribution with the Neubelt-Pettineo visibility,
+// cosine-sampled (MaterialX sheen_bsdf, both modes).
+struct SheenLobe {
+    static constexpr bool kDelta = false;
+    float roughness = 0.3f;
+    Rgb eval(Vec3 wi, Vec3 wo) const;
+    float pdf(Vec3 wi, Vec3 wo) const;
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
+    Rgb albedo(Vec3 wi) const;
+};
+
+// Normalised Phong around the mirror direction: f = (n+2)/(2 pi) cos^n(alpha_r).
+struct PhongLobe {
+    static constexpr bool kDelta = false;
+    float exponent = 1;
+    Rgb eval(Vec3 wi, Vec3 wo) const;
+    float pdf(Vec3 wi, Vec3 wo) const;
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
+    Rgb albedo(Vec3 wi) const;
+};
+
+// Anisotropic Ward (the normalisation of Walter 2005), tangent along the frame's s.
+struct WardLobe {
+    static constexpr bool kDelta = false;
+    float ax = 0.1f, ay = 0.1f;
+    Rgb eval(Vec3 wi, Vec3 wo) const;
+    float pdf(Vec3 wi, Vec3 wo) const;
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
+    Rgb albedo(Vec3 wi) const;
+};
+
+// How a reflective lobe weights reflection against transmission.
+enum class FresnelMode : uint8_t {
+    One,         // F = 1 (perfect mirror, albedo tables)
+    Dielectric,  // exact dielectric, relative IOR eta
+    Conductor,   // exact conductor, complex IOR (per channel)
+    Schlick,     // generalised Schlick f0, f90, exponent; refraction IOR from f0
+};
+
+struct FresnelParams {
+    FresnelMode mode = FresnelMode::One;
+    float eta = 1.5f;  // inside / outside IOR (dielectric and Schlick refraction)
+    Rgb cond_eta, cond_k;
+    Rgb f0, f90 = Rgb(1.0f);
+    float exponent = 5.0f;
+    // F at |cos| = c for a ray from the side where the relative IOR is eta_rel.
+    Rgb eval(float c, float eta_rel) const;
+    // Relative IOR of refraction from the outside (Schlick: derived from f0).
+    float refraction_eta() const;
+};
+
+// Rough reflection and/or transmission on a microfacet distribution (Walter et al.
+// 2007), visible-normal sampled. Two-sided when it transmits (eta inverts from below).
+struct MicrofacetLobe {
+    static constexpr bool kDelta = false;
+    Microfacet mf;
+    FresnelParams fresnel;
+    Rgb refl_tint = Rgb(1.0f), trans_tint = Rgb(1.0f);
+    bool reflect = true, transmit = false;
+    Rgb eval(Vec3 wi, Vec3 wo) const;
+    float pdf(Vec3 wi, Vec3 wo) const;
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
+    Rgb albedo(Vec3 wi) const;
+    // Probability of choosing reflection given F at the sampled microfacet.
+    float reflect_prob(Rgb F) const;
+};
+
+// Smooth (delta) mirror and/or refraction: the alpha -> 0 limit of MicrofacetLobe,
+// plus OSL's reflection() and refraction(). Refraction scales radiance by 1/eta^2.
+struct SpecularLobe {
+    static constexpr bool kDelta = true;
+    FresnelParams fresnel;
+    Rgb refl_tint = Rgb(1.0f), trans_tint = Rgb(1.0f);
+    bool reflect = true, transmit = false;
+    Rgb eval(Vec3, Vec3) const { return Rgb(0.0f); }
+    float pdf(Vec3, Vec3) const { return 0.0f; }
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
+    Rgb albedo(Vec3 wi) const;
+};
+
+// Straight-through transmission (transparent, transparent_bsdf): wo = -wi, weight 1.
+struct TransparentLobe {
+    static constexpr bool kDelta = true;
+    Rgb eval(Vec3, Vec3) const { return Rgb(0.0f); }
+    float pdf(Vec3, Vec3) const { return 0.0f; }
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
+    Rgb albedo(Vec3) const { return Rgb(1.0f); }
+};
+
+using LobeModel = std::variant<DiffuseLobe, TranslucentLobe, OrenNayarLobe, BurleyLobe, SheenLobe,
+                               PhongLobe, WardLobe, MicrofacetLobe, SpecularLobe, TransparentLobe>;
+
+// A lobe placed in the world: model plus its shading frame. World-space operations.
+struct Lobe {
+    Frame frame;
+    LobeModel model;
+
+    bool is_delta() const {
+        return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::kDelta; }, model);
+    }
+    Rgb eval(Vec3 wi, Vec3 wo) const {
+        Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
+        return std::visit([&](const auto& m) { return m.eval(a, b); }, model);
+    }
+    float pdf(Vec3 wi, Vec3 wo) const {
+        Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
+        return std::visit([&](const auto& m) { return m.pdf(a, b); }, model);
+    }
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const {
+        Vec3 a = frame.to_local(wi);
+        bool ok = std::visit([&](const auto& m) { return m.sample(a, u, s); }, model);
+        if (ok) s.wo = normalize(frame.to_world(s.wo));
+        return ok;
+    }
+    Rgb albedo(Vec3 wi) const {
+        Vec3 a = frame.to_local(wi);
+        return std::visit([&](const auto& m) { return m.albedo(a); }, model);
+    }
+};
+
+}  // namespace cl::render

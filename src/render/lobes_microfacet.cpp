@@ -1,0 +1,168 @@
+// Rough reflection and transmission on GGX / Beckmann microfacets (Walter et al. 2007),
+// with the separable Smith G of microfacet.h and no energy compensation (as Mitsuba).
+#include <cmath>
+
+#include "render/albedo_table.h"
+#include "render/lobe.h"
+
+namespace cl::render {
+namespace {
+
+// Mirror across the tangent plane: a ray from below is handled as one from above with
+// the inverse IOR. D and G are symmetric under this, so nothing else changes.
+inline Vec3 flip_z(Vec3 v) { return {v.x, v.y, -v.z}; }
+
+// IOR that reproduces a normal-incidence reflectance f0 (Schlick refraction).
+inline float ior_from_f0(float f0) {
+    float s = std::sqrt(std::min(std::max(f0, 0.0f), 0.999f));
+    return (1.0f + s) / (1.0f - s);
+}
+
+}  // namespace
+
+Rgb FresnelParams::eval(float c, float eta_rel) const {
+    switch (mode) {
+        case FresnelMode::One: return Rgb(1.0f);
+        case FresnelMode::Dielectric: return Rgb(fresnel_dielectric(c, eta_rel));
+        case FresnelMode::Conductor: return fresnel_conductor(c, cond_eta, cond_k);
+        case FresnelMode::Schlick: {
+            // Beyond the critical angle of the derived IOR, everything reflects.
+            if (eta_rel < 1.0f && fresnel_dielectric(c, eta_rel) >= 1.0f) return Rgb(1.0f);
+            Rgb f = fresnel_schlick(c, f0, f90, exponent);
+            return {clamp01(f.x), clamp01(f.y), clamp01(f.z)};
+        }
+    }
+    return Rgb(1.0f);
+}
+
+// Schlick derives the refraction IOR from f0 (MaterialX).
+float FresnelParams::refraction_eta() const {
+    if (mode == FresnelMode::Schlick) return ior_from_f0(average(f0));
+    return eta > 0 ? eta : 1.0f;
+}
+
+float MicrofacetLobe::reflect_prob(Rgb F) const {
+    if (!transmit) return reflect ? 1.0f : 0.0f;
+    if (!reflect) return 0.0f;
+    float r = average(F * refl_tint), t = average((Rgb(1.0f) - F) * trans_tint);
+    if (!(r + t > 0)) return 0.5f;
+    return r / (r + t);
+}
+
+Rgb MicrofacetLobe::eval(Vec3 wi, Vec3 wo) const {
+    float eta = fresnel.refraction_eta();
+    if (wi.z < 0) {
+        if (!transmit) return Rgb(0.0f);
+        wi = flip_z(wi);
+        wo = flip_z(wo);
+        eta = 1.0f / eta;
+    }
+    if (wi.z <= 0 || wo.z == 0) return Rgb(0.0f);
+    if (wo.z > 0) {
+        if (!reflect) return Rgb(0.0f);
+        Vec3 h = normalize(wi + wo);
+        Rgb F = fresnel.eval(dot(wi, h), eta);
+        float v = mf.D(h) * mf.G(wi, wo, h) / (4.0f * wi.z);
+        return std::isfinite(v) ? refl_tint * F * v : Rgb(0.0f);
+    }
+    if (!transmit || eta == 1.0f) return Rgb(0.0f);
+    Vec3 h = normalize(wi + wo * eta);
+    if (h.z < 0) h = -h;
+    float wih = dot(wi, h), woh = dot(wo, h);
+    if (wih * woh >= 0) return Rgb(0.0f);
+    Rgb F = fresnel.eval(wih, eta);
+    float denom = wih + eta * woh;
+    // Radiance form: Walter's eta^2 numerator cancelled by the 1/eta^2 radiance scaling.
+    float v = mf.D(h) * mf.G(wi, wo, h) * std::fabs(wih * woh) / (wi.z * denom * denom);
+    if (!std::isfinite(v)) return Rgb(0.0f);
+    return trans_tint * (Rgb(1.0f) - F) * v;
+}
+
+float MicrofacetLobe::pdf(Vec3 wi, Vec3 wo) const {
+    float eta = fresnel.refraction_eta();
+    if (wi.z < 0) {
+        if (!transmit) return 0.0f;
+        wi = flip_z(wi);
+        wo = flip_z(wo);
+        eta = 1.0f / eta;
+    }
+    if (wi.z <= 0 || wo.z == 0) return 0.0f;
+    float p;
+    if (wo.z > 0) {
+        if (!reflect) return 0.0f;
+        Vec3 h = normalize(wi + wo);
+        float woh = dot(wo, h);
+        if (woh <= 0) return 0.0f;
+        p = reflect_prob(fresnel.eval(dot(wi, h), eta)) * mf.pdf_visible(wi, h) / (4.0f * woh);
+    } else {
+        if (!transmit || eta == 1.0f) return 0.0f;
+        Vec3 h = normalize(wi + wo * eta);
+        if (h.z < 0) h = -h;
+        float wih = dot(wi, h), woh = dot(wo, h);
+        if (wih * woh >= 0) return 0.0f;
+        float denom = wih + eta * woh;
+        float jac = eta * eta * std::fabs(woh) / (denom * denom);
+        p = (1.0f - reflect_prob(fresnel.eval(wih, eta))) * mf.pdf_visible(wi, h) * jac;
+    }
+    return std::isfinite(p) ? p : 0.0f;
+}
+
+bool MicrofacetLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
+    float eta = fresnel.refraction_eta();
+    bool flipped = wi.z < 0;
+    if (flipped) {
+        if (!transmit) return false;
+        wi = flip_z(wi);
+        eta = 1.0f / eta;
+    }
+    if (wi.z <= 0) return false;
+    Vec3 m = mf.sample_visible(wi, u.x, u.y);
+    float wim = dot(wi, m);
+    if (wim <= 0) return false;
+    Rgb F = fresnel.eval(wim, eta);
+    float pr = reflect_prob(F);
+    Vec3 wo;
+    s.eta = 1;
+    if (u.z < pr) {
+        wo = cl::render::reflect(wi, m);
+        if (wo.z <= 0) return false;
+    } else {
+        if (eta == 1.0f) {
+            wo = -wi;
+        } else {
+            float ct;
+            if (fresnel_dielectric(wim, eta, &ct) >= 1.0f) return false;  // total internal reflection
+            wo = normalize(-wi * (1.0f / eta) + (wim / eta - ct) * m);
+        }
+        if (wo.z >= 0) return false;
+        s.eta = eta;
+    }
+    Vec3 wi_orig = flipped ? flip_z(wi) : wi, wo_orig = flipped ? flip_z(wo) : wo;
+    s.pdf = pdf(wi_orig, wo_orig);
+    if (!(s.pdf > 0)) return false;
+    s.weight = eval(wi_orig, wo_orig) * (1.0f / s.pdf);
+    s.wo = wo_orig;
+    s.delta = false;
+    return is_finite(s.weight);
+}
+
+Rgb MicrofacetLobe::albedo(Vec3 wi) const {
+    float eta = fresnel.refraction_eta();
+    float c = wi.z;
+    if (c < 0) {
+        if (!transmit) return Rgb(0.0f);
+        c = -c;
+        eta = 1.0f / eta;
+    }
+    if (c <= 0) return Rgb(0.0f);
+    AlbedoTableId id = mf.kind == MicrofacetKind::GGX ? AlbedoTableId::GGX : AlbedoTableId::Beckmann;
+    // Single-scattering energy of the F = 1 lobe, times the Fresnel split at cos_i.
+    float e = tabulated_albedo(id, c, std::sqrt(clamp01(std::sqrt(mf.ax * mf.ay))));
+    Rgb F = fresnel.eval(c, eta);
+    Rgb a(0.0f);
+    if (reflect) a += refl_tint * F;
+    if (transmit) a += trans_tint * (Rgb(1.0f) - F);
+    return a * e;
+}
+
+}  // namespace cl::render

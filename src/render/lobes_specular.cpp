@@ -1,0 +1,71 @@
+// Delta lobes: smooth mirror / refraction (and both, as a smooth dielectric), and
+// straight-through transparency.
+#include <cmath>
+
+#include "render/lobe.h"
+
+namespace cl::render {
+
+bool SpecularLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
+    float eta = fresnel.refraction_eta();
+    float sign = 1.0f;
+    if (wi.z < 0) {
+        if (!transmit) return false;
+        sign = -1.0f;
+        eta = 1.0f / eta;
+    }
+    float c = wi.z * sign;
+    if (c <= 0) return false;
+    Rgb F = fresnel.eval(c, eta);
+    float ct = c;
+    bool tir = fresnel_dielectric(c, eta, &ct) >= 1.0f && eta != 1.0f;
+    if (tir) F = Rgb(1.0f);
+    // Choose reflection with probability proportional to its share of the energy.
+    float r = reflect ? average(F * refl_tint) : 0.0f;
+    float t = (transmit && !tir) ? average((Rgb(1.0f) - F) * trans_tint) : 0.0f;
+    if (!(r + t > 0)) return false;
+    float pr = r / (r + t);
+    s.delta = true;
+    s.pdf = 0;
+    if (u.z < pr) {
+        s.wo = Vec3(-wi.x, -wi.y, wi.z);
+        s.weight = refl_tint * F * (1.0f / pr);
+        s.eta = 1;
+    } else {
+        if (eta == 1.0f) {
+            s.wo = -wi;
+        } else {
+            s.wo = Vec3(-wi.x / eta, -wi.y / eta, -sign * ct);
+        }
+        s.weight = trans_tint * (Rgb(1.0f) - F) * (1.0f / ((1.0f - pr) * eta * eta));
+        s.eta = eta;
+    }
+    return is_finite(s.weight);
+}
+
+Rgb SpecularLobe::albedo(Vec3 wi) const {
+    float eta = fresnel.refraction_eta();
+    float c = wi.z;
+    if (c < 0) {
+        if (!transmit) return Rgb(0.0f);
+        c = -c;
+        eta = 1.0f / eta;
+    }
+    if (c <= 0) return Rgb(0.0f);
+    Rgb F = fresnel.eval(c, eta);
+    Rgb a(0.0f);
+    if (reflect) a += refl_tint * F;
+    if (transmit) a += trans_tint * (Rgb(1.0f) - F);
+    return a;
+}
+
+bool TransparentLobe::sample(Vec3 wi, Vec3, LobeSample& s) const {
+    s.wo = -wi;
+    s.weight = Rgb(1.0f);
+    s.pdf = 0;
+    s.delta = true;
+    s.eta = 1;
+    return true;
+}
+
+}  // namespace cl::render

@@ -1,0 +1,172 @@
+#include "render/world.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace cl::render {
+
+World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene) {
+    device_ = rtcNewDevice(nullptr);
+    if (!device_) throw std::runtime_error("cannot create the Embree device");
+    rtc_ = rtcNewScene(device_);
+    rtcSetSceneBuildQuality(rtc_, RTC_BUILD_QUALITY_HIGH);
+    inv_area_.assign(scene.objects.size(), 0.0f);
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+        const SceneObject& obj = scene.objects[i];
+        const TriangleMesh& m = obj.mesh;
+        RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float), m.positions.size()));
+        std::memcpy(vb, m.positions.data(), m.positions.size() * sizeof(Vec3));
+        auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                  3 * sizeof(uint32_t), m.triangle_count()));
+        std::memcpy(ib, m.indices.data(), m.indices.size() * sizeof(uint32_t));
+        rtcCommitGeometry(g);
+        rtcAttachGeometryByID(rtc_, g, unsigned(i));
+        rtcReleaseGeometry(g);
+
+        std::vector<Vec3> fn(m.triangle_count());
+        for (size_t t = 0; t < m.triangle_count(); ++t) {
+            Vec3 p0 = m.positions[m.indices[3 * t]], p1 = m.positions[m.indices[3 * t + 1]],
+                 p2 = m.positions[m.indices[3 * t + 2]];
+            fn[t] = normalize(cross(p1 - p0, p2 - p0));
+        }
+        face_normals_.push_back(std::move(fn));
+
+        eval::CompileOptions o = opt;
+        if (o.texture_roots.empty()) o.texture_roots = {obj.material_spec.asset_root};
+        try {
+            plans_.push_back(std::make_unique<ClosurePlan>(*obj.material, o));
+        } catch (const std::exception& e) {
+            throw std::runtime_error(fmt::format("material of object '{}': {}", obj.name, e.what()));
+        }
+        if (plans_.back()->may_emit()) {
+            std::vector<float> areas(m.triangle_count());
+            double total = 0;
+            for (size_t t = 0; t < areas.size(); ++t) total += areas[t] = m.triangle_area(t);
+            if (total > 0) {
+                area_lights_.push_back(AreaLight{uint32_t(i), Distribution1D(areas), float(total)});
+                inv_area_[i] = float(1.0 / total);
+            }
+        }
+    }
+    rtcCommitScene(rtc_);
+}
+
+World::~World() {
+    if (rtc_) rtcReleaseScene(rtc_);
+    if (device_) rtcReleaseDevice(device_);
+}
+
+size_t World::triangle_count() const {
+    size_t n = 0;
+    for (const SceneObject& o : scene_.objects) n += o.mesh.triangle_count();
+    return n;
+}
+
+bool World::intersect(Vec3 o, Vec3 d, float tmax, Hit& hit) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray.org_x = o.x;
+    rh.ray.org_y = o.y;
+    rh.ray.org_z = o.z;
+    rh.ray.dir_x = d.x;
+    rh.ray.dir_y = d.y;
+    rh.ray.dir_z = d.z;
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = tmax;
+    rh.ray.time = 0;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rtc_, &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    hit.object = rh.hit.geomID;
+    hit.prim = rh.hit.primID;
+    hit.t = rh.ray.tfar;
+    hit.b1 = rh.hit.u;
+    hit.b2 = rh.hit.v;
+    return true;
+}
+
+bool World::occluded(Vec3 o, Vec3 d, float tmax) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRay r;
+    r.org_x = o.x;
+    r.org_y = o.y;
+    r.org_z = o.z;
+    r.dir_x = d.x;
+    r.dir_y = d.y;
+    r.dir_z = d.z;
+    r.tnear = 0.0f;
+    r.tfar = tmax;
+    r.time = 0;
+    r.mask = 0xFFFFFFFFu;
+    r.id = 0;
+    r.flags = 0;
+    rtcOccluded1(rtc_, &ctx, &r);
+    return r.tfar < 0;  // Embree sets tfar = -inf on a hit
+}
+
+ShadingPoint World::shading_point(const Hit& hit, Vec3 ray_dir) const {
+    const TriangleMesh& m = scene_.objects[hit.object].mesh;
+    uint32_t i0 = m.indices[3 * hit.prim], i1 = m.indices[3 * hit.prim + 1], i2 = m.indices[3 * hit.prim + 2];
+    float b0 = 1.0f - hit.b1 - hit.b2;
+    ShadingPoint sp;
+    sp.P = m.positions[i0] * b0 + m.positions[i1] * hit.b1 + m.positions[i2] * hit.b2;
+    sp.N = normalize(m.normals[i0] * b0 + m.normals[i1] * hit.b1 + m.normals[i2] * hit.b2);
+    sp.Ng = face_normals_[hit.object][hit.prim];
+    if (dot(sp.Ng, sp.N) < 0) sp.Ng = -sp.Ng;  // geometric normal on the shading side
+    sp.u = m.uvs[2 * i0] * b0 + m.uvs[2 * i1] * hit.b1 + m.uvs[2 * i2] * hit.b2;
+    sp.v = m.uvs[2 * i0 + 1] * b0 + m.uvs[2 * i1 + 1] * hit.b1 + m.uvs[2 * i2 + 1] * hit.b2;
+    sp.I = ray_dir;
+    // dPdu, dPdv from the triangle's UV parametrisation (zero when degenerate).
+    Vec3 e1 = m.positions[i1] - m.positions[i0], e2 = m.positions[i2] - m.positions[i0];
+    float du1 = m.uvs[2 * i1] - m.uvs[2 * i0], dv1 = m.uvs[2 * i1 + 1] - m.uvs[2 * i0 + 1];
+    float du2 = m.uvs[2 * i2] - m.uvs[2 * i0], dv2 = m.uvs[2 * i2 + 1] - m.uvs[2 * i0 + 1];
+    float det = du1 * dv2 - dv1 * du2;
+    if (std::fabs(det) > 1e-20f) {
+        float inv = 1.0f / det;
+        sp.dPdu = (e1 * dv2 - e2 * dv1) * inv;
+        sp.dPdv = (e2 * du1 - e1 * du2) * inv;
+    }
+    return sp;
+}
+
+void World::sample_area_light(size_t i, float u1, float u2, float u3, LightSample& s) const {
+    const AreaLight& l = area_lights_[i];
+    const TriangleMesh& m = scene_.objects[l.object].mesh;
+    float p;
+    size_t t = l.triangles.sample(u1, &p);
+    // Uniform point on the triangle (square-root warp).
+    float su = std::sqrt(u2), b1 = 1.0f - su, b2 = u3 * su, b0 = 1.0f - b1 - b2;
+    uint32_t i0 = m.indices[3 * t], i1 = m.indices[3 * t + 1], i2 = m.indices[3 * t + 2];
+    s.P = m.positions[i0] * b0 + m.positions[i1] * b1 + m.positions[i2] * b2;
+    s.N = normalize(m.normals[i0] * b0 + m.normals[i1] * b1 + m.normals[i2] * b2);
+    s.Ng = face_normals_[l.object][t];
+    if (dot(s.Ng, s.N) < 0) s.Ng = -s.Ng;
+    s.u = m.uvs[2 * i0] * b0 + m.uvs[2 * i1] * b1 + m.uvs[2 * i2] * b2;
+    s.v = m.uvs[2 * i0 + 1] * b0 + m.uvs[2 * i1 + 1] * b1 + m.uvs[2 * i2 + 1] * b2;
+    s.pdf_area = 1.0f / l.area;
+}
+
+ShadingPoint World::light_point(const LightSample& s, uint32_t, Vec3 towards_light) const {
+    ShadingPoint sp;
+    sp.P = s.P;
+    sp.N = s.N;
+    sp.Ng = s.Ng;
+    sp.u = s.u;
+    sp.v = s.v;
+    sp.I = towards_light;
+    return sp;
+}
+
+}  // namespace cl::render

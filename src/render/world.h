@@ -1,0 +1,71 @@
+#pragma once
+// The traceable form of a Scene: one Embree 3 scene over every object's triangles,
+// each object's ClosurePlan, and the emitters (the environment and every object whose
+// material may emit, sampled uniformly by area for next-event estimation).
+#include <embree3/rtcore.h>
+
+#include <memory>
+#include <vector>
+
+#include "render/closure_plan.h"
+#include "render/distribution.h"
+#include "render/scene.h"
+
+namespace cl::render {
+
+struct Hit {
+    uint32_t object = 0, prim = 0;
+    float t = 0, b1 = 0, b2 = 0;  // Embree barycentrics: P = (1-b1-b2) p0 + b1 p1 + b2 p2
+};
+
+// A point on an emitter, for light sampling.
+struct LightSample {
+    Vec3 P, N, Ng;
+    float u = 0, v = 0;
+    float pdf_area = 0;  // including nothing else: the emitter choice is separate
+};
+
+class World {
+public:
+    // Compiles every object's material; throws std::runtime_error on an evaluator or
+    // plan error (with the material's location). The scene must outlive the world.
+    World(const Scene& scene, const eval::CompileOptions& opt);
+    ~World();
+    World(const World&) = delete;
+    World& operator=(const World&) = delete;
+
+    bool intersect(Vec3 o, Vec3 d, float tmax, Hit& hit) const;
+    bool occluded(Vec3 o, Vec3 d, float tmax) const;
+    ShadingPoint shading_point(const Hit& hit, Vec3 ray_dir) const;
+    const ClosurePlan& plan(uint32_t object) const { return *plans_[object]; }
+    const Environment& environment() const { return scene_.environment; }
+    const Scene& scene() const { return scene_; }
+
+    // Emitters: the environment (if present) and the area lights.
+    size_t emitter_count() const { return area_lights_.size() + (scene_.environment.present() ? 1 : 0); }
+    size_t area_light_count() const { return area_lights_.size(); }
+    uint32_t area_light_object(size_t i) const { return area_lights_[i].object; }
+    // Probability density (per area) of sampling a point on `object` given it was chosen;
+    // 0 if the object is not an area light.
+    float area_pdf(uint32_t object) const { return inv_area_[object]; }
+    void sample_area_light(size_t i, float u1, float u2, float u3, LightSample& s) const;
+    // The emission-only shading point at a light sample.
+    ShadingPoint light_point(const LightSample& s, uint32_t object, Vec3 towards_light) const;
+    size_t triangle_count() const;
+
+private:
+    struct AreaLight {
+        uint32_t object;
+        Distribution1D triangles;
+        float area;
+    };
+    const Scene& scene_;
+    RTCDevice device_ = nullptr;
+    RTCScene rtc_ = nullptr;
+    std::vector<std::unique_ptr<ClosurePlan>> plans_;
+    std::vector<AreaLight> area_lights_;
+    std::vector<float> inv_area_;
+    std::vector<std::vector<Vec3>> face_normals_;
+};
+
+}  // namespace cl::render

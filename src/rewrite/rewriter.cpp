@@ -1,0 +1,284 @@
+#include "rewrite/rewriter.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "rewrite/template_eval.h"
+
+namespace cl::rw {
+
+namespace {
+
+constexpr uint16_t kNoState = 0xffff;
+constexpr size_t kMaxSlots = 64;
+constexpr size_t kMaxFields = 64;
+
+// Per-thread scratch reused across materials: after warm-up a rewrite allocates only
+// what the arena itself grows by.
+struct Scratch {
+    std::vector<uint16_t> state;   // per input term id
+    std::vector<uint32_t> fbeg;    // per input term id: offset into fields
+    std::vector<TermId> fields;    // field terms of every state computed so far
+    std::vector<uint8_t> reach;    // closure terms reachable from the roots
+    std::vector<TermId> consts, options;
+    std::vector<double> option_values;
+};
+
+// A child operand of a cell: its state and the offset of its field terms.
+struct Operand {
+    int state = -1;
+    uint32_t fbeg = 0;
+};
+
+class Pass {
+public:
+    Pass(Material& m, const RuleSet& rs, const RewriteOptions& opt, Scratch& s)
+        : m_(m),
+          rs_(rs),
+          opt_(opt),
+          s_(prepare(s, rs, opt)),
+          ev_(m, rs, s.consts.data(), s.options.data(), s.option_values.data()) {
+        ev_.set_slots(slots_);
+    }
+
+    static Scratch& prepare(Scratch& s, const RuleSet& rs, const RewriteOptions& opt) {
+        s.consts.assign(rs.consts.size(), kNoTerm);
+        s.options.assign(rs.options.size(), kNoTerm);
+        s.option_values.resize(rs.options.size());
+        for (size_t i = 0; i < rs.options.size(); ++i) s.option_values[i] = rs.options[i].value;
+        for (auto& [name, value] : opt.overrides) {
+            int o = rs.option_index(name);
+            if (o < 0) throw std::invalid_argument(check_option_overrides(rs, opt.overrides));
+            s.option_values[o] = value;
+        }
+        return s;
+    }
+
+    // Computes the state of every closure term reachable from `roots`.
+    void run(std::span<const TermId> roots) {
+        size_t n = m_.size();
+        s_.state.assign(n, kNoState);
+        s_.fbeg.resize(n);
+        s_.reach.assign(n, 0);
+        s_.fields.clear();
+        for (TermId r : roots)
+            if (r != kNoTerm && r < n) s_.reach[r] = 1;
+        // Reachability, top-down over decreasing ids (parents have larger ids).
+        for (size_t id = n; id-- > 0;) {
+            if (!s_.reach[id]) continue;
+            const Term& t = m_.term(TermId(id));
+            if (t.op == Op::Closure || !t.is_closure()) continue;
+            for (TermId k : m_.kids(TermId(id)))
+                if (m_.term(k).is_closure()) s_.reach[k] = 1;
+        }
+        // The bottom-up pass: children always precede parents.
+        for (size_t id = 0; id < n; ++id)
+            if (s_.reach[id] && m_.term(TermId(id)).is_closure()) visit(TermId(id));
+    }
+
+    Operand operand(TermId id) const { return {s_.state[id], s_.fbeg[id]}; }
+
+    TermId realise(TermId id) {
+        Operand o = operand(id);
+        const NormalForm& nf = rs_.states[o.state];
+        TermId slots[kMaxFields];
+        for (size_t i = 0; i < nf.fields.size(); ++i) slots[i] = s_.fields[o.fbeg + i];
+        ev_.set_slots(slots);
+        TermId r = ev_.eval(nf.realise_tmpl);
+        ev_.set_slots(slots_);
+        return r;
+    }
+
+    std::vector<std::string> approximated;
+    size_t applied = 0;
+
+private:
+    void visit(TermId id) {
+        const Term& t = m_.term(id);
+        Operand out;
+        switch (t.op) {
+            case Op::Closure: {
+                uint32_t cid = uint32_t(t.ival);
+                out = apply(rs_.leaf_cell(cid), id, nullptr, kNoTerm);
+                if (cid >= rs_.catalog->size()) {
+                    std::string what = m_.closure_decl(cid).name;
+                    if (std::find(approximated.begin(), approximated.end(), what) == approximated.end())
+                        approximated.push_back(what);
+                }
+                break;
+            }
+            case Op::Scale: {
+                Operand kids[2] = {{}, operand(m_.kid(id, 1))};
+                out = apply(rs_.scale[kids[1].state], id, kids, m_.kid(id, 0));
+                break;
+            }
+            case Op::Layer: {
+                Operand kids[2] = {operand(m_.kid(id, 0)), operand(m_.kid(id, 1))};
+                out = apply(rs_.layer_cell(kids[0].state, kids[1].state), id, kids, kNoTerm);
+                break;
+            }
+            case Op::Sum: {
+                if (t.nkids == 0) {
+                    out = {rs_.null_state, uint32_t(s_.fields.size())};
+                    break;
+                }
+                // n-ary sums fold pairwise from the left through the binary table.
+                Operand acc = operand(m_.kid(id, 0));
+                for (uint16_t i = 1; i < t.nkids; ++i) {
+                    Operand kids[2] = {acc, operand(m_.kid(id, i))};
+                    acc = apply(rs_.add_cell(acc.state, kids[1].state), id, kids, kNoTerm);
+                }
+                out = acc;
+                break;
+            }
+            default:
+                // A closure-typed value that is not a closure term (a free closure
+                // input): it contributes nothing, so it is the null form.
+                out = {rs_.null_state, uint32_t(s_.fields.size())};
+                if (std::find(approximated.begin(), approximated.end(), "free closure input") == approximated.end())
+                    approximated.push_back("free closure input");
+                break;
+        }
+        s_.state[id] = uint16_t(out.state);
+        s_.fbeg[id] = out.fbeg;
+    }
+
+    // Tries the candidates of a cell in order; the checker guarantees the last one
+    // matches unconditionally.
+    Operand apply(const Cell& cell, TermId node, const Operand* kids, TermId weight) {
+        for (uint32_t i = 0; i < cell.count; ++i) {
+            const Candidate& c = rs_.candidates[cell.begin + i];
+            Operand out;
+            if (try_rule(rs_.rules[c.rule], c.swapped != 0, node, kids, weight, out)) {
+                ++applied;
+                if (opt_.trace) opt_.trace->push_back({c.rule, node, out.state});
+                if (opt_.rule_hits && c.rule < opt_.rule_hits->size()) ++(*opt_.rule_hits)[c.rule];
+                return out;
+            }
+        }
+        // Unreachable for a checked rule set; keep going with the null form.
+        return {rs_.null_state, uint32_t(s_.fields.size())};
+    }
+
+    bool try_rule(const Rule& r, bool swapped, TermId node, const Operand* kids, TermId weight, Operand& out) {
+        for (const Binding& b : r.binds) {
+            TermId v;
+            switch (b.kind) {
+                case Binding::Arg: v = m_.kid(node, b.index); break;
+                case Binding::Weight: v = weight; break;
+                default: {
+                    const Operand& k = kids[swapped ? b.child ^ 1 : b.child];
+                    v = s_.fields[k.fbeg + b.index];
+                    break;
+                }
+            }
+            if (b.equality) {
+                if (slots_[b.slot] != v) return false;
+            } else {
+                slots_[b.slot] = v;
+            }
+        }
+        for (auto& [slot, tmpl] : r.wheres) slots_[slot] = ev_.eval(tmpl);
+        for (const Guard& g : r.guards) {
+            Val v = ev_.val(g.tmpl);  // a constant guard never touches the arena
+            if (g.maybe ? (v.is_const && v.c.v[0] == 0) : (!v.is_const || v.c.v[0] == 0)) return false;
+        }
+        if (r.passthrough >= 0) {
+            int k = r.shape == Shape::Scale ? 1 : (swapped ? r.passthrough ^ 1 : r.passthrough);
+            out = kids[k];
+            return true;
+        }
+        TermId vals[kMaxFields];
+        size_t nf = r.field_tmpls.size();
+        for (size_t i = 0; i < nf; ++i) vals[i] = ev_.eval(r.field_tmpls[i]);
+        out.state = r.result_state;
+        out.fbeg = uint32_t(s_.fields.size());
+        s_.fields.insert(s_.fields.end(), vals, vals + nf);
+        return true;
+    }
+
+    Material& m_;
+    const RuleSet& rs_;
+    const RewriteOptions& opt_;
+    Scratch& s_;
+    TemplateEval ev_;
+    TermId slots_[kMaxSlots] = {};
+};
+
+Scratch& thread_scratch() {
+    thread_local Scratch s;
+    return s;
+}
+
+}  // namespace
+
+std::string check_option_overrides(const RuleSet& rs, const std::vector<std::pair<std::string, double>>& overrides) {
+    for (auto& [name, value] : overrides) {
+        (void)value;
+        if (rs.option_index(name) >= 0) continue;
+        std::string valid;
+        for (const Option& o : rs.options) valid += (valid.empty() ? "" : ", ") + o.name;
+        return fmt::format("target '{}' has no option '{}' (options: {})", rs.target, name, valid.empty() ? "none" : valid);
+    }
+    return {};
+}
+
+NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOptions& opt,
+                                 std::vector<std::string>* approximated, size_t* applied) {
+    Scratch& s = thread_scratch();
+    Pass pass(m, rs, opt, s);
+    TermId roots[64];
+    size_t nroots = 0;
+    if (m.root != kNoTerm) roots[nroots++] = m.root;
+    for (const ShaderOutput& o : m.outputs)
+        if (o.value != kNoTerm && m.term(o.value).is_closure() && nroots < 64) roots[nroots++] = o.value;
+    pass.run(std::span<const TermId>(roots, nroots));
+
+    NormalFormValue form;
+    if (m.root != kNoTerm) {
+        TermId old_root = m.root;
+        Operand o = pass.operand(old_root);
+        const NormalForm& nf = rs.states[o.state];
+        form.state = o.state;
+        form.name = nf.name;
+        form.fields.reserve(nf.fields.size());
+        for (size_t i = 0; i < nf.fields.size(); ++i) form.fields.emplace_back(nf.fields[i].name, s.fields[o.fbeg + i]);
+        m.root = pass.realise(old_root);
+        for (ShaderOutput& out : m.outputs)
+            if (out.value == old_root) out.value = m.root;
+    }
+    for (ShaderOutput& out : m.outputs)
+        if (out.value != kNoTerm && out.value < s.state.size() && s.state[out.value] != kNoState)
+            out.value = pass.realise(out.value);
+    for (const std::string& a : pass.approximated)
+        m.notes.push_back(fmt::format("approximated: opaque closure '{}' by target '{}'", a, rs.target));
+    if (approximated) *approximated = pass.approximated;
+    if (applied) *applied = pass.applied;
+    return form;
+}
+
+RewriteResult rewrite(const Material& in, const RuleSet& rs, const RewriteOptions& opt) {
+    RewriteResult r{in, {}, {}, 0};
+    r.form = rewrite_in_place(r.material, rs, opt, &r.approximated, &r.rules_applied);
+    return r;
+}
+
+TermId build_template(Material& m, const RuleSet& rs, uint32_t tmpl) {
+    std::vector<TermId> consts(rs.consts.size(), kNoTerm), options(rs.options.size(), kNoTerm);
+    std::vector<double> values;
+    for (const Option& o : rs.options) values.push_back(o.value);
+    TemplateEval ev(m, rs, consts.data(), options.data(), values.data());
+    return ev.eval(tmpl);
+}
+
+std::string format_trace(const TraceEvent& e, const Material& m, const RuleSet& rs, const Diagnostics& diag) {
+    const Rule& r = rs.rules[e.rule];
+    const Term& t = m.term(e.node);
+    std::string what = t.op == Op::Closure ? m.closure_decl(uint32_t(t.ival)).name : op_name(t.op);
+    return fmt::format("{}: rule '{}' rewrote {} #{} at {} -> {}", diag.where(r.loc), r.name, what, e.node,
+                       diag.where(t.loc), e.state >= 0 ? rs.states[e.state].name : "?");
+}
+
+}  // namespace cl::rw

@@ -1,0 +1,188 @@
+#pragma once
+// A compiled, checked rule set: the target's normal forms (the matcher's states), the
+// rules, and the BURS-style tables indexed by (operator, child states).
+//
+// How the tables work (Kettner 2017, section 2.1; iburg/BURS):
+//  - Every closure node of a material gets a state: one of the target's normal forms,
+//    together with the terms of that form's fields (function-graph terms).
+//  - A leaf Closure(id, args) looks up leaf[id]; Scale(w, c) looks up scale[state(c)];
+//    a binary Sum looks up add[s_a][s_b]; Layer(top, base) looks up layer[s_t][s_b].
+//    An n-ary Sum folds pairwise from the left through the binary add table, so there
+//    is no argument limit.
+//  - Each cell holds an ordered list of candidate rules. Guarded candidates are tried
+//    in order; the checker proves that every reachable cell ends with an unguarded
+//    one (totality), so a match always exists.
+//  - A rule's replacement is a normal-form constructor (or a child passed through),
+//    so its result state is known at compile time and one bottom-up pass terminates.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "algebra/catalog.h"
+#include "algebra/types.h"
+#include "core/diagnostics.h"
+
+namespace cl::rw {
+
+// ---- templates: expressions that build terms at rewrite time --------------------
+
+enum class TOp : uint8_t {
+    Slot,       // a: slot index (pattern variable, where-binding, or field)
+    Const,      // a: index into RuleSet::consts
+    Option,     // a: option index (value may be overridden per rewrite)
+    Global,     // a: GlobalId
+    Call,       // a: Fn; type: result type; kids already converted to the needed types
+    Convert,    // kid 0 converted to `type`
+    Select,     // lazy c ? x : y (only the taken branch is built when c is constant)
+    Same,       // 1 if kid 0 and kid 1 are the identical term (hash-consing), else 0
+    ArrayMean,  // mean of the elements of a colour array term (MakeArray), else 0.5 grey
+    Closure,    // a: catalog closure id; kids: all args (params then keywords)
+    Scale,      // kid 0: colour weight, kid 1: closure
+    Add,        // closure + closure
+    Layer,      // layer(top, base)
+    Null,       // the null closure
+};
+
+struct TNode {
+    TOp op = TOp::Const;
+    Type type = Type::Float;
+    uint16_t nkids = 0;
+    uint32_t kids = 0;  // index into RuleSet::tkids
+    int32_t a = 0;
+};
+
+struct ConstValue {
+    Type type = Type::Float;
+    float f[3] = {0, 0, 0};
+    int i = 0;
+    std::string s;
+};
+
+// ---- the target --------------------------------------------------------------
+
+struct Field {
+    std::string name;
+    Type type = Type::Float;
+    uint32_t default_tmpl = 0;  // template (no slots) giving the default value
+    SourceLoc loc;
+};
+
+struct NormalForm {
+    std::string name;
+    std::vector<Field> fields;
+    uint32_t realise_tmpl = 0;  // closure template; slot i = field i
+    bool is_null = false;       // realises as the null closure: the empty Sum's state
+    SourceLoc loc;
+};
+
+struct Option {
+    std::string name;
+    double value = 0;
+    SourceLoc loc;
+};
+
+// ---- rules -----------------------------------------------------------------------
+
+enum class Shape : uint8_t { Leaf, Scale, Add, Layer };
+
+// Where a pattern variable's term comes from. For Add and Layer, child 0 is the left
+// (top) operand, child 1 the right (base); Scale has the weight and child 1.
+struct Binding {
+    enum Kind : uint8_t { Arg, Field, Weight } kind = Arg;
+    uint8_t child = 0;    // Field: which child
+    uint16_t index = 0;   // Arg: closure argument index; Field: field index
+    uint16_t slot = 0;
+    bool equality = false;  // a repeated variable: must equal the slot's term
+};
+
+struct Guard {
+    bool maybe = false;
+    uint32_t tmpl = 0;
+    SourceLoc loc;
+};
+
+// One child position of a Scale/Add/Layer pattern.
+struct ChildPattern {
+    int state = -1;  // -1: a variable (or `_`) standing for any state
+};
+
+struct Rule {
+    std::string name;
+    SourceLoc loc;
+    Shape shape = Shape::Leaf;
+    // Leaf: the closures matched (one catalog id, a kind class, or opaque).
+    std::vector<uint32_t> leaf_ids;
+    bool leaf_opaque = false;
+    ChildPattern child[2];
+    std::vector<Binding> binds;
+    std::vector<std::pair<uint16_t, uint32_t>> wheres;  // slot <- template, in order
+    std::vector<Guard> guards;
+    int result_state = -1;     // >= 0: a constructor of that normal form
+    int passthrough = -1;      // >= 0: the replacement is child k unchanged
+    std::vector<uint32_t> field_tmpls;  // one per field of result_state
+    uint16_t nslots = 0;
+    bool unconditional() const {
+        if (!guards.empty()) return false;
+        for (const Binding& b : binds)
+            if (b.equality) return false;
+        return true;
+    }
+};
+
+struct Candidate {
+    uint16_t rule = 0;
+    uint8_t swapped = 0;  // Add only: the pattern's operands match (right, left)
+};
+
+struct Cell {
+    uint32_t begin = 0;
+    uint32_t count = 0;
+};
+
+class RuleSet {
+public:
+    std::string target;
+    std::string path;
+    SourceLoc target_loc;
+    const Catalog* catalog = nullptr;
+    std::vector<NormalForm> states;
+    std::vector<Option> options;
+    std::vector<Rule> rules;
+    int null_state = -1;
+
+    // Template storage.
+    std::vector<TNode> tnodes;
+    std::vector<uint32_t> tkids;
+    std::vector<ConstValue> consts;
+
+    // Tables. leaf has one cell per catalog closure plus one (the last) for opaque
+    // closures; scale has one per state; add and layer are states x states.
+    std::vector<Cell> leaf, scale, add, layer;
+    std::vector<Candidate> candidates;
+
+    size_t nstates() const { return states.size(); }
+    const Cell& leaf_cell(uint32_t closure_id) const {
+        return leaf[closure_id < catalog->size() ? closure_id : catalog->size()];
+    }
+    const Cell& add_cell(int a, int b) const { return add[size_t(a) * states.size() + size_t(b)]; }
+    const Cell& layer_cell(int a, int b) const { return layer[size_t(a) * states.size() + size_t(b)]; }
+    int state_index(std::string_view name) const;
+    int option_index(std::string_view name) const;
+};
+
+// Loads, compiles and checks a rule file. Every problem is reported to `diag` as
+// file:line:col; returns null if there was any error.
+std::unique_ptr<RuleSet> load_rule_set(const std::string& path, SourceManager& sm, Diagnostics& diag,
+                                       const Catalog& catalog = Catalog::builtin());
+// The same for a file already registered in the SourceManager.
+std::unique_ptr<RuleSet> compile_rule_set(uint32_t file, const SourceManager& sm, Diagnostics& diag,
+                                          const Catalog& catalog = Catalog::builtin());
+
+// rules/<name>.rules under CL_RULES_DIR (or $CLOSURE_LOD_RULES_DIR when set).
+std::string rules_path_for_target(const std::string& name);
+
+// A human-readable pattern for a state: "Diffuse(albedo, N, emission, transparency)".
+std::string state_pattern(const RuleSet& rs, int state);
+
+}  // namespace cl::rw

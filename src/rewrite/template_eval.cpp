@@ -1,0 +1,194 @@
+#include "rewrite/template_eval.h"
+
+#include <algorithm>
+
+namespace cl::rw {
+
+namespace {
+
+// A folded value in the form Material::fold gives it: ints truncated, floats broadcast.
+FoldValue normalised(FoldValue v) {
+    if (v.type == Type::Int) v.v[0] = v.v[1] = v.v[2] = float(int(v.v[0]));
+    else if (v.type == Type::Float) v.v[1] = v.v[2] = v.v[0];
+    return v;
+}
+
+Val const_val(Type t, const float f[3]) {
+    Val r;
+    r.is_const = true;
+    r.c.type = t;
+    std::copy(f, f + 3, r.c.v);
+    r.c = normalised(r.c);
+    return r;
+}
+
+}  // namespace
+
+TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, TermId* option_cache,
+                           const double* option_values)
+    : m_(m), rs_(rs), consts_(const_cache), options_(option_cache), option_values_(option_values) {
+    std::fill(std::begin(globals_), std::end(globals_), kNoTerm);
+}
+
+Val TemplateEval::of_term(TermId t) const {
+    Val r;
+    r.id = t;
+    const Term& x = m_.term(t);
+    if (x.op == Op::Const && (is_numeric(x.type))) {
+        r.is_const = true;
+        r.c.type = x.type;
+        m_.const_value(t, r.c.v);
+    }
+    return r;
+}
+
+TermId TemplateEval::term(const Val& v) {
+    if (v.id != kNoTerm) return v.id;
+    switch (v.c.type) {
+        case Type::Int: return m_.const_int(int(v.c.v[0]));
+        case Type::Float: return m_.const_float(v.c.v[0]);
+        default: return m_.const_triple(v.c.type, v.c.v[0], v.c.v[1], v.c.v[2]);
+    }
+}
+
+TermId TemplateEval::constant(int32_t index) {
+    TermId& c = consts_[index];
+    if (c != kNoTerm) return c;
+    const ConstValue& v = rs_.consts[index];
+    switch (v.type) {
+        case Type::Int: c = m_.const_int(v.i); break;
+        case Type::Float: c = m_.const_float(v.f[0]); break;
+        case Type::String: c = m_.const_string(v.s); break;
+        default:
+            if (is_triple(v.type)) c = m_.const_triple(v.type, v.f[0], v.f[1], v.f[2]);
+            else c = m_.const_float(v.f[0]);  // arrays have no constant form: never reached
+            break;
+    }
+    return c;
+}
+
+Val TemplateEval::val(uint32_t node) {
+    const TNode& t = rs_.tnodes[node];
+    const uint32_t* k = rs_.tkids.data() + t.kids;
+    switch (t.op) {
+        case TOp::Slot: return of_term(slots_[t.a]);
+        case TOp::Const: {
+            const ConstValue& v = rs_.consts[t.a];
+            if (v.type == Type::Int) {
+                float f[3] = {float(v.i), float(v.i), float(v.i)};
+                return const_val(Type::Int, f);
+            }
+            if (v.type == Type::Float || is_triple(v.type)) return const_val(v.type, v.f);
+            return of_term(constant(t.a));
+        }
+        case TOp::Option: {
+            float f[3] = {float(option_values_[t.a]), 0, 0};
+            return const_val(Type::Float, f);
+        }
+        case TOp::Global: {
+            TermId& g = globals_[t.a];
+            if (g == kNoTerm) g = m_.global(GlobalId(t.a));
+            return of_term(g);
+        }
+        case TOp::Call: {
+            Val a[kMaxArgs];
+            size_t n = std::min<size_t>(t.nkids, kMaxArgs);
+            bool all_const = n > 0 && n <= 8;
+            for (size_t i = 0; i < n; ++i) {
+                a[i] = val(k[i]);
+                all_const = all_const && a[i].is_const;
+            }
+            Fn fn = Fn(t.a);
+            if (all_const && builtin_info(fn).foldable) {
+                FoldValue in[8], out;
+                for (size_t i = 0; i < n; ++i) in[i] = a[i].c;
+                if (fold_builtin(fn, t.type, std::span<const FoldValue>(in, n), out)) {
+                    Val r;
+                    r.is_const = true;
+                    r.c = out;
+                    r.c.type = t.type;
+                    r.c = normalised(r.c);
+                    return r;
+                }
+            }
+            TermId ids[kMaxArgs];
+            for (size_t i = 0; i < n; ++i) ids[i] = term(a[i]);
+            if ((fn == Fn::Eq || fn == Fn::Ne) && n == 2 && m_.term(ids[0]).type == Type::String) {
+                // Strings are interned, so equal constants are the same term.
+                bool both_const = m_.is_const(ids[0]) && m_.is_const(ids[1]);
+                if (ids[0] == ids[1] || both_const) return of_term(m_.const_int((ids[0] == ids[1]) == (fn == Fn::Eq)));
+            }
+            return of_term(m_.call(fn, t.type, std::span<const TermId>(ids, n)));
+        }
+        case TOp::Convert: {
+            Val x = val(k[0]);
+            if (x.is_const ? x.c.type == t.type : m_.term(x.id).type == t.type) return x;
+            if (x.is_const) {
+                FoldValue out;
+                if (fold_builtin(Fn::Cast, t.type, std::span<const FoldValue>(&x.c, 1), out)) {
+                    Val r;
+                    r.is_const = true;
+                    r.c = out;
+                    r.c.type = t.type;
+                    r.c = normalised(r.c);
+                    return r;
+                }
+            }
+            return of_term(m_.convert(term(x), t.type));
+        }
+        case TOp::Select: {
+            Val c = val(k[0]);
+            if (c.is_const) return val(c.c.v[0] != 0 ? k[1] : k[2]);
+            TermId a[3] = {term(c), eval(k[1]), eval(k[2])};
+            return of_term(m_.call(Fn::Select, t.type, a));
+        }
+        case TOp::Same: {
+            Val a = val(k[0]), b = val(k[1]);
+            bool same;
+            if (a.is_const && b.is_const)
+                same = a.c.type == b.c.type && a.c.v[0] == b.c.v[0] && a.c.v[1] == b.c.v[1] && a.c.v[2] == b.c.v[2];
+            else if (a.is_const != b.is_const)
+                same = false;
+            else
+                same = a.id == b.id;
+            float f[3] = {same ? 1.0f : 0.0f, 0, 0};
+            return const_val(Type::Int, f);
+        }
+        case TOp::ArrayMean: {
+            TermId x = eval(k[0]);
+            const Term& xt = m_.term(x);
+            if (xt.op != Op::Call || xt.fn() != Fn::MakeArray || xt.nkids == 0)
+                return of_term(m_.const_color(0.5f, 0.5f, 0.5f));
+            TermId acc = m_.convert(m_.kid(x, 0), Type::Color);
+            for (uint16_t i = 1; i < xt.nkids; ++i) {
+                TermId a[2] = {acc, m_.convert(m_.kid(x, i), Type::Color)};
+                acc = m_.call(Fn::Add, Type::Color, a);
+            }
+            float w = 1.0f / xt.nkids;
+            TermId a[2] = {acc, m_.const_color(w, w, w)};
+            return of_term(m_.call(Fn::Mul, Type::Color, a));
+        }
+        case TOp::Closure: {
+            TermId a[kMaxArgs];
+            size_t n = std::min<size_t>(t.nkids, kMaxArgs);
+            for (size_t i = 0; i < n; ++i) a[i] = eval(k[i]);
+            return of_term(m_.closure(uint32_t(t.a), std::span<const TermId>(a, n)));
+        }
+        case TOp::Scale: {
+            TermId w = eval(k[0]);
+            return of_term(m_.scale(w, eval(k[1])));
+        }
+        case TOp::Add: {
+            TermId a = eval(k[0]);
+            return of_term(m_.add(a, eval(k[1])));
+        }
+        case TOp::Layer: {
+            TermId top = eval(k[0]);
+            return of_term(m_.layer(top, eval(k[1])));
+        }
+        case TOp::Null: return of_term(m_.null_closure());
+    }
+    return of_term(m_.null_closure());
+}
+
+}  // namespace cl::rw

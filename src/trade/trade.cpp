@@ -1,0 +1,166 @@
+#include "trade/trade.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "metrics/flip.h"
+#include "metrics/image_error.h"
+#include "render/material_loader.h"
+#include "render/renderer.h"
+#include "render/scene.h"
+#include "render/world.h"
+#include "rewrite/rewriter.h"
+
+namespace cl::trade {
+
+namespace {
+
+metrics::RgbImage to_metrics(const render::ImageRgb& im) {
+    metrics::RgbImage out;
+    out.width = im.width;
+    out.height = im.height;
+    out.rgb = im.data;
+    return out;
+}
+
+size_t reachable_terms(const Material& m) {
+    if (m.root == kNoTerm) return 0;
+    std::vector<char> seen(m.size(), 0);
+    std::vector<TermId> stack{m.root};
+    size_t n = 0;
+    while (!stack.empty()) {
+        TermId t = stack.back();
+        stack.pop_back();
+        if (seen[t]) continue;
+        seen[t] = 1;
+        ++n;
+        for (TermId k : m.kids(t)) stack.push_back(k);
+    }
+    return n;
+}
+
+struct Rendered {
+    metrics::RgbImage a, b;  // two seeds
+    double seconds = 0, ns_per_sample = 0;
+};
+
+Rendered render_twice(render::Scene& scene, const Material& mat, const TradeOptions& opt, int spp, uint64_t seed_base) {
+    scene.objects[0].material = std::make_unique<Material>(mat);
+    render::World world(scene, eval::CompileOptions{});
+    Rendered r;
+    double thread_seconds = 0;
+    uint64_t samples = 0;
+    for (int k = 0; k < 2; ++k) {
+        render::RenderOptions ro;
+        ro.width = opt.width;
+        ro.height = opt.height;
+        ro.spp = spp;
+        ro.threads = opt.threads;
+        ro.seed = seed_base + k;
+        ro.progress = false;
+        render::RenderStats st;
+        render::ImageRgb img = render::render(world, ro, &st);
+        (k == 0 ? r.a : r.b) = to_metrics(img);
+        r.seconds += st.seconds;
+        thread_seconds += st.seconds * std::max(1, st.threads);
+        samples += st.samples;
+    }
+    r.ns_per_sample = samples ? thread_seconds * 1e9 / double(samples) : 0;
+    return r;
+}
+
+metrics::RgbImage mean_image(const metrics::RgbImage& a, const metrics::RgbImage& b) {
+    metrics::RgbImage m = a;
+    for (size_t i = 0; i < m.rgb.size(); ++i) m.rgb[i] = 0.5f * (a.rgb[i] + b.rgb[i]);
+    return m;
+}
+
+double median_rewrite_us(const Material& original, const rw::RuleSet& rs, int repeats) {
+    std::vector<double> us;
+    for (int i = 0; i < std::max(1, repeats); ++i) {
+        Material copy = original;  // rewrite_in_place grows the arena: start each run fresh
+        auto t0 = std::chrono::steady_clock::now();
+        rw::rewrite_in_place(copy, rs, {});
+        us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::nth_element(us.begin(), us.begin() + us.size() / 2, us.end());
+    return us[us.size() / 2];
+}
+
+}  // namespace
+
+MaterialTrade measure_material(const std::string& path, const std::vector<const rw::RuleSet*>& sets, const TradeOptions& opt) {
+    MaterialTrade out;
+    out.material = path;
+    SourceManager sm;
+    Diagnostics diag(sm);
+    FrontendOptions fo;
+    fo.include_dirs = default_include_dirs(path);
+    std::unique_ptr<Material> original = load_shader_file(path, sm, diag, fo);
+    if (!original || original->root == kNoTerm) {
+        out.error = original ? path + ": error: the shader produces no closure" : diag.format_all();
+        return out;
+    }
+    auto scene = render::load_scene(opt.scene_path, render::load_material_with_frontend, sm, diag);
+    if (!scene || scene->objects.empty()) {
+        out.error = scene ? opt.scene_path + ": error: the scene has no object to put the material on" : diag.format_all();
+        return out;
+    }
+    try {
+        // The levels: the original and its rewrite to each target.
+        std::vector<std::pair<std::string, Material>> levels;
+        std::vector<std::string> forms{""};
+        std::vector<double> rewrite_us{0};
+        levels.emplace_back("original", *original);
+        for (const rw::RuleSet* rs : sets) {
+            rw::RewriteResult r = rw::rewrite(*original, *rs, {});
+            forms.push_back(r.form.name);
+            rewrite_us.push_back(median_rewrite_us(*original, *rs, opt.simplify_repeats));
+            levels.emplace_back(rs->target, std::move(r.material));
+        }
+        // Reference: the original at reference_factor x spp, two seeds.
+        Rendered ref = render_twice(*scene, levels[0].second, opt, opt.spp * opt.reference_factor, 1000);
+        metrics::RgbImage ref_mean = mean_image(ref.a, ref.b);
+        double original_ns = 0, original_seconds = 0;
+        for (size_t i = 0; i < levels.size(); ++i) {
+            LevelMeasure lm;
+            lm.level = levels[i].first;
+            lm.normal_form = forms[i];
+            lm.simplify_us = rewrite_us[i];
+            lm.lobes = levels[i].second.root == kNoTerm ? 0 : levels[i].second.summands(levels[i].second.root).size();
+            lm.terms = reachable_terms(levels[i].second);
+            Rendered r = render_twice(*scene, levels[i].second, opt, opt.spp, 1);
+            lm.render_seconds = r.seconds;
+            lm.ns_per_sample = r.ns_per_sample;
+            if (i == 0) {
+                original_ns = r.ns_per_sample;
+                original_seconds = r.seconds;
+            }
+            lm.speedup = r.ns_per_sample > 0 ? original_ns / r.ns_per_sample : 1;
+            metrics::BiasNoise bn = metrics::bias_and_noise(ref.a, ref.b, r.a, r.b);
+            lm.relmse = bn.of_means.relmse;
+            lm.relmse_bias = bn.relmse_bias;
+            lm.bias_significant = bn.significant;
+            metrics::RgbImage mean = mean_image(r.a, r.b);
+            lm.flip_mean = metrics::hdr_flip(ref_mean, mean).mean;
+            // Equal time: the samples this level affords in the original's render time.
+            double ratio = r.seconds > 0 ? original_seconds / r.seconds : 1;
+            lm.equal_time_spp = std::clamp(static_cast<int>(std::lround(opt.spp * ratio)), 1, opt.spp * 16);
+            if (i == 0 || lm.equal_time_spp == opt.spp) {
+                lm.equal_time_relmse = metrics::compare_images(ref_mean, r.a).relmse;
+            } else {
+                Rendered et = render_twice(*scene, levels[i].second, opt, lm.equal_time_spp, 7);
+                lm.equal_time_relmse = metrics::compare_images(ref_mean, et.a).relmse;
+            }
+            out.levels.push_back(lm);
+            out.images.push_back(std::move(mean));
+        }
+        out.ok = true;
+    } catch (const std::exception& e) {
+        out.error = path + ": error: " + e.what();
+    }
+    return out;
+}
+
+}  // namespace cl::trade

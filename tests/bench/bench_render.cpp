@@ -1,0 +1,109 @@
+// Render throughput on the reference scenes: samples/s and rays/s with 1 and 2 threads
+// (median of runs), the ratio to this machine's anchors (raw Embree: ~26 M incoherent
+// rays/s on 2 threads; a minimal diffuse path tracer: ~9 M paths/s of 3 segments), and
+// the time our tracer would need at each case's spp against Mitsuba 3's recorded time.
+//   bench_render [--spp N] [--runs R] [--case NAME]...
+// CPU seconds are printed next to wall seconds: on a shared machine wall time includes
+// waiting for the cores, and the CPU-based rate is the one to compare.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <string>
+#include <vector>
+
+#include "render/agreement.h"
+#include "render/material_loader.h"
+#include "render/renderer.h"
+
+using namespace cl;
+
+namespace {
+
+constexpr double kEmbreeRaysPerSec = 26e6;  // raw Embree, incoherent single rays, 2 threads
+constexpr double kMinimalPathsPerSec = 9e6;  // minimal diffuse path tracer, 3 segments, 2 threads
+
+double cpu_seconds() {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+struct Measure {
+    double wall = 0, cpu = 0, samples = 0, rays = 0;
+};
+
+Measure median_run(const render::World& world, int spp, int threads, int runs) {
+    std::vector<Measure> ms;
+    for (int r = 0; r < runs; ++r) {
+        render::RenderOptions opt;
+        opt.spp = spp;
+        opt.threads = threads;
+        opt.seed = uint64_t(r);
+        opt.progress = false;
+        render::RenderStats st;
+        double c0 = cpu_seconds();
+        render::render(world, opt, &st);
+        ms.push_back({st.seconds, cpu_seconds() - c0, double(st.samples), double(st.rays)});
+    }
+    std::sort(ms.begin(), ms.end(), [](const Measure& a, const Measure& b) { return a.wall < b.wall; });
+    return ms[ms.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int spp = 16, runs = 3;
+    std::vector<std::string> cases;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--spp") && i + 1 < argc) spp = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--case") && i + 1 < argc) cases.push_back(argv[++i]);
+        else {
+            std::fprintf(stderr, "usage: bench_render [--spp N] [--runs R] [--case NAME]...\n");
+            return 2;
+        }
+    }
+    if (cases.empty())
+        cases = {"furnace_diffuse_0p5", "env_diffuse_color", "env_gold_ggx_0p3", "env_glass_ggx_0p3",
+                 "area_diffuse_ground", "area_gold_ggx_0p3_ground", "diffuse3"};
+    const std::string ref_dir = std::string(CL_SHARED_DIR) + "/reference";
+    const std::string scene_dir = std::string(CL_SOURCE_DIR) + "/tests/reference";
+    std::printf("median of %d runs, %d spp, 256x256 unless noted\n", runs, spp);
+    std::printf("%-26s %3s %8s %8s %10s %10s %10s %10s %8s %8s %12s %12s\n", "scene", "thr", "wall s", "cpu s",
+                "Msamp/s", "Mrays/s", "Msamp/cpu", "Mrays/cpu", "vs26M", "vs9M", "t@ref spp", "Mitsuba s");
+    for (const std::string& name : cases) {
+        // "diffuse3": the furnace scene cut to 3 segments, the minimal path tracer's workload.
+        bool diffuse3 = name == "diffuse3";
+        std::string file = diffuse3 ? "furnace_diffuse_0p5" : name;
+        SourceManager sm;
+        Diagnostics diag(sm);
+        auto scene = render::load_scene(scene_dir + "/" + file + ".json", render::load_material_with_frontend, sm, diag);
+        if (!scene) {
+            diag.print(stderr);
+            return 1;
+        }
+        if (diffuse3) scene->integrator.max_depth = 3;
+        render::ReferenceCase ref;
+        std::string err;
+        bool have_ref = render::load_reference_case(ref_dir, file, ref, err);
+        render::World world(*scene, eval::CompileOptions{});
+        for (int threads : {1, 2}) {
+            Measure m = median_run(world, spp, threads, runs);
+            // Idle-machine rates: per CPU-second times the threads that would run.
+            double sps = m.samples / m.wall, rps = m.rays / m.wall;
+            double sps_cpu = m.samples / m.cpu * threads, rps_cpu = m.rays / m.cpu * threads;
+            double t_ref = have_ref && !diffuse3 ? m.samples / sps_cpu * double(ref.spp) / spp : 0;
+            std::printf("%-26s %3d %8.2f %8.2f %10.3f %10.3f %10.3f %10.3f %8.3f %8.3f %12.1f %12.1f\n", name.c_str(),
+                        threads, m.wall, m.cpu, sps * 1e-6, rps * 1e-6, sps_cpu * 1e-6, rps_cpu * 1e-6,
+                        rps_cpu / kEmbreeRaysPerSec, sps_cpu / kMinimalPathsPerSec, t_ref,
+                        have_ref && !diffuse3 ? ref.reference_seconds : 0.0);
+            std::fflush(stdout);
+        }
+    }
+    std::printf("M*/cpu = per CPU-second x threads (the rate on an otherwise idle machine);\n"
+                "vs26M = (Mrays/cpu) / 26 (raw Embree), vs9M = (Msamp/cpu) / 9 (minimal 3-segment path tracer);\n"
+                "t@ref spp = idle-machine time extrapolated to the case's spp, to compare with Mitsuba's.\n");
+    return 0;
+}

@@ -1,0 +1,172 @@
+// The noise family: OSL ranges, determinism, continuity, periodicity and the
+// lattice properties of cell noise.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "eval/noise.h"
+#include "eval_test_util.h"
+
+using namespace cl;
+using namespace cl::eval;
+
+namespace {
+
+struct Range {
+    float lo = 1e30f, hi = -1e30f;
+    double sum = 0;
+    size_t n = 0;
+    void add(float x) {
+        lo = std::min(lo, x), hi = std::max(hi, x);
+        sum += x;
+        ++n;
+    }
+    double mean() const { return sum / double(n); }
+};
+
+// Cell noise over +-50 has only 100 cells in 1D, so its mean needs a wider domain.
+Range sample(NoiseKind k, int dims, uint32_t seed = 0, size_t n = 40000) {
+    std::mt19937 rng(1234 + dims);
+    const float w = k == NoiseKind::Cell ? 50000.0f : 50.0f;
+    std::uniform_real_distribution<float> d(-w, w);
+    Range r;
+    for (size_t i = 0; i < n; ++i) {
+        float p[4] = {d(rng), d(rng), d(rng), d(rng)};
+        r.add(noise1(k, dims, p, nullptr, false, seed));
+    }
+    return r;
+}
+
+}  // namespace
+
+TEST_CASE("noise kinds have OSL's ranges and means", "[eval][noise]") {
+    for (int dims = 1; dims <= 4; ++dims) {
+        INFO("dims " << dims);
+        Range sp = sample(NoiseKind::Perlin, dims);
+        CHECK(sp.lo >= -1.0f);
+        CHECK(sp.hi <= 1.0f);
+        CHECK(sp.hi - sp.lo > 1.0f);  // the range is actually used
+        CHECK(std::fabs(sp.mean()) < 0.03);
+        Range up = sample(NoiseKind::UPerlin, dims);
+        CHECK(up.lo >= 0.0f);
+        CHECK(up.hi <= 1.0f);
+        CHECK(std::fabs(up.mean() - 0.5) < 0.02);
+        Range ss = sample(NoiseKind::Simplex, dims);
+        CHECK(ss.lo >= -1.0f);
+        CHECK(ss.hi <= 1.0f);
+        CHECK(ss.hi - ss.lo > 1.0f);
+        CHECK(std::fabs(ss.mean()) < 0.03);
+        Range us = sample(NoiseKind::USimplex, dims);
+        CHECK(us.lo >= 0.0f);
+        CHECK(us.hi <= 1.0f);
+        Range c = sample(NoiseKind::Cell, dims);
+        CHECK(c.lo >= 0.0f);
+        CHECK(c.hi < 1.0f);
+        CHECK(std::fabs(c.mean() - 0.5) < 0.02);
+        Range h = sample(NoiseKind::Hash, dims);
+        CHECK(h.lo >= 0.0f);
+        CHECK(h.hi < 1.0f);
+        CHECK(std::fabs(h.mean() - 0.5) < 0.02);
+    }
+}
+
+TEST_CASE("gradient noise is zero on the lattice and continuous", "[eval][noise]") {
+    for (int dims = 1; dims <= 4; ++dims) {
+        float p[4] = {3, -7, 11, 2};
+        CHECK(noise1(NoiseKind::Perlin, dims, p, nullptr, false, 0) == 0.0f);
+        CHECK(noise1(NoiseKind::UPerlin, dims, p, nullptr, false, 0) == 0.5f);
+        // Small steps give small changes (Lipschitz bound well under 10 per unit).
+        std::mt19937 rng(dims);
+        std::uniform_real_distribution<float> d(-20.0f, 20.0f);
+        for (int i = 0; i < 2000; ++i) {
+            float a[4] = {d(rng), d(rng), d(rng), d(rng)}, b[4];
+            for (int j = 0; j < 4; ++j) b[j] = a[j] + 1e-3f;
+            for (NoiseKind k : {NoiseKind::Perlin, NoiseKind::Simplex}) {
+                float x = noise1(k, dims, a, nullptr, false, 0), y = noise1(k, dims, b, nullptr, false, 0);
+                REQUIRE(std::fabs(x - y) < 0.02f);
+            }
+        }
+    }
+}
+
+TEST_CASE("cell noise is constant on each lattice cell and differs between cells", "[eval][noise]") {
+    float a[3] = {2.1f, 5.5f, -0.3f}, b[3] = {2.9f, 5.01f, -0.99f}, c[3] = {3.1f, 5.5f, -0.3f};
+    CHECK(noise1(NoiseKind::Cell, 3, a, nullptr, false, 0) == noise1(NoiseKind::Cell, 3, b, nullptr, false, 0));
+    CHECK(noise1(NoiseKind::Cell, 3, a, nullptr, false, 0) != noise1(NoiseKind::Cell, 3, c, nullptr, false, 0));
+    // hash noise changes with any bit of the input
+    float d[3] = {2.1f, 5.5f, std::nextafter(-0.3f, 0.0f)};
+    CHECK(noise1(NoiseKind::Hash, 3, a, nullptr, false, 0) != noise1(NoiseKind::Hash, 3, d, nullptr, false, 0));
+    // triple channels use different seeds
+    CHECK(noise1(NoiseKind::Cell, 3, a, nullptr, false, 0) != noise1(NoiseKind::Cell, 3, a, nullptr, false, 1));
+}
+
+TEST_CASE("periodic noise repeats with its period", "[eval][noise]") {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> d(-10.0f, 10.0f);
+    for (int dims = 1; dims <= 4; ++dims)
+        for (NoiseKind k : {NoiseKind::Perlin, NoiseKind::Cell}) {
+            float per[4] = {4, 3, 5, 2};
+            for (int i = 0; i < 500; ++i) {
+                float a[4] = {d(rng), d(rng), d(rng), d(rng)}, b[4];
+                for (int j = 0; j < 4; ++j) b[j] = a[j] + per[j] * float(1 + i % 3);
+                float x = noise1(k, dims, a, per, true, 0), y = noise1(k, dims, b, per, true, 0);
+                REQUIRE(x == Approx(y).margin(2e-5));
+            }
+        }
+}
+
+TEST_CASE("noise() calls in a material evaluate like the scalar functions", "[eval][noise]") {
+    Material m;
+    TermId P = m.global(GlobalId::P), u = m.global(GlobalId::u), v = m.global(GlobalId::v);
+    std::vector<TermId> roots = {
+        m.call(Fn::Noise, Type::Float, {P}),                                     // uperlin 3D
+        m.call(Fn::Noise, Type::Float, {m.const_string("perlin"), P, u}),        // signed 4D
+        m.call(Fn::Snoise, Type::Float, {u, v}),                                 // signed 2D
+        m.call(Fn::Noise, Type::Color, {m.const_string("simplex"), P}),          // triple result
+        m.call(Fn::Cellnoise, Type::Float, {u}),                                 // 1D cell
+        m.call(Fn::Pnoise, Type::Float, {P, m.const_triple(Type::Vector, 2, 3, 4)}),
+        m.call(Fn::Hashnoise, Type::Float, {P, u}),
+        m.call(Fn::Noise, Type::Float, {m.const_string("usimplex"), u}),
+    };
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> d(-8.0f, 8.0f);
+    const size_t n = 300;
+    std::vector<float> us(n), vs(n), P3[3];
+    for (auto& x : P3) x.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        us[i] = d(rng), vs[i] = d(rng);
+        for (auto& x : P3) x[i] = d(rng);
+    }
+    Inputs in;
+    in.n = n, in.u = us.data(), in.v = vs.data();
+    for (int c = 0; c < 3; ++c) in.P[c] = P3[c].data();
+    auto out = test::run_roots(m, roots, in);
+    for (size_t i = 0; i < n; ++i) {
+        float p[4] = {P3[0][i], P3[1][i], P3[2][i], us[i]}, uv[2] = {us[i], vs[i]}, per[3] = {2, 3, 4};
+        REQUIRE(out[0][0][i] == noise1(NoiseKind::UPerlin, 3, p, nullptr, false, 0));
+        REQUIRE(out[1][0][i] == noise1(NoiseKind::Perlin, 4, p, nullptr, false, 0));
+        REQUIRE(out[2][0][i] == noise1(NoiseKind::Perlin, 2, uv, nullptr, false, 0));
+        for (uint32_t c = 0; c < 3; ++c) REQUIRE(out[3][c][i] == noise1(NoiseKind::Simplex, 3, p, nullptr, false, c));
+        REQUIRE(out[4][0][i] == noise1(NoiseKind::Cell, 1, uv, nullptr, false, 0));
+        REQUIRE(out[5][0][i] == noise1(NoiseKind::UPerlin, 3, p, per, true, 0));
+        REQUIRE(out[6][0][i] == noise1(NoiseKind::Hash, 4, p, nullptr, false, 0));
+        REQUIRE(out[7][0][i] == noise1(NoiseKind::USimplex, 1, uv, nullptr, false, 0));
+    }
+    // Determinism: the same inputs give the same bits on a second run.
+    auto again = test::run_roots(m, roots, in);
+    CHECK(again == out);
+}
+
+TEST_CASE("unknown and unsupported noise names are errors with the location", "[eval][noise]") {
+    Material m;
+    m.source_path = "n.osl";
+    SourceLoc at{1, 4, 9};
+    TermId g = m.call(Fn::Noise, Type::Float, {m.const_string("gabor", at), m.global(GlobalId::P)}, at);
+    std::vector<TermId> roots = {g};
+    REQUIRE_THROWS_WITH(Program::compile(m, roots), Catch::Contains("n.osl:4:9: error: unknown noise type 'gabor'") &&
+                                                        Catch::Contains("gabor noise is not supported"));
+    TermId s = m.call(Fn::Pnoise, Type::Float, {m.const_string("simplex"), m.global(GlobalId::u), m.const_float(2)}, at);
+    roots = {s};
+    REQUIRE_THROWS_WITH(Program::compile(m, roots), Catch::Contains("periodic noise is not available"));
+}

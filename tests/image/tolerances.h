@@ -1,0 +1,25 @@
+#pragma once
+// Every tolerance of the image tests, in one place.
+//
+// Reference agreement (reduced cost): each case's regions are rendered as crops with
+// kReducedPasses independent seeds of kReducedSpp / kReducedPasses samples; the
+// standard error comes from the spread of the passes. A region passes when every
+// channel is within max(kRelTol |ref|, kReducedZ sigma), sigma = sqrt(se_ours^2 +
+// se_ref^2). kReducedZ is looser than the full check's 3 because the region means of
+// a few passes have heavier tails (sun highlights) and the se estimate itself is
+// uncertain with 8 passes (Student t, 7 dof: |t| > 4.5 has p ~ 0.3%).
+namespace cl::test {
+
+constexpr int kReducedSpp = 256;
+constexpr int kReducedPasses = 8;
+constexpr double kRelTol = 0.01;
+constexpr double kReducedZ = 4.5;
+
+// Full check (tests/reference/check_all.sh): the criterion.
+constexpr double kFullZ = 3.0;
+constexpr int kFullPasses = 8;
+
+// validate: a material compared with itself must report an error within noise.
+constexpr double kSelfRelMseMax = 1e-3;
+
+}  // namespace cl::test

@@ -1,0 +1,218 @@
+// Scene-level tests of the tracer: the white furnace, max_depth semantics, determinism
+// across thread counts, the closure plan (layer, weights, emission), scene errors.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "frontend/frontend.h"
+#include "render/closure_plan.h"
+#include "render/material_loader.h"
+#include "render/renderer.h"
+
+using namespace cl;
+using namespace cl::render;
+
+namespace {
+
+std::string write_scene(const std::string& name, const std::string& text) {
+    auto dir = std::filesystem::temp_directory_path() / "cl_test_render";
+    std::filesystem::create_directories(dir);
+    auto p = dir / name;
+    std::ofstream(p) << text;
+    return p.string();
+}
+
+// A unit sphere seen from +Z, filling the centre of a small film.
+std::string sphere_scene(const std::string& expr, const std::string& env, int max_depth = 64) {
+    return fmt::format(R"({{
+  "camera": {{"eye": [0, 0, 4], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_x": 30}},
+  "film": {{"width": 32, "height": 32, "spp": 64}},
+  "environment": {},
+  "objects": [{{"sphere": {{"center": [0, 0, 0], "radius": 1, "segments": 64, "rings": 32}},
+               "material": {{"expression": "{}"}}}}],
+  "integrator": {{"max_depth": {}}}
+}})",
+                       env, expr, max_depth);
+}
+
+struct Loaded {
+    SourceManager sm;
+    Diagnostics diag{sm};
+    std::optional<Scene> scene;
+    std::unique_ptr<World> world;
+};
+
+std::unique_ptr<Loaded> load(const std::string& path) {
+    auto l = std::make_unique<Loaded>();
+    l->scene = load_scene(path, load_material_with_frontend, l->sm, l->diag);
+    if (l->scene) l->world = std::make_unique<World>(*l->scene, eval::CompileOptions{});
+    return l;
+}
+
+Rgb mean_over(const ImageRgb& img, int x0, int y0, int x1, int y1) {
+    Rgb s(0.0f);
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) s += img.at(x, y);
+    return s * (1.0f / float((x1 - x0) * (y1 - y0)));
+}
+
+}  // namespace
+
+TEST_CASE("furnace: a diffuse sphere of albedo rho under uniform white gives rho", "[integrator]") {
+    for (float rho : {0.18f, 0.5f, 0.9f}) {
+        auto l = load(write_scene("furnace.json", sphere_scene(fmt::format("color({}) * diffuse(N)", rho),
+                                                               R"({"type": "constant", "radiance": [1, 1, 1]})")));
+        INFO(l->diag.format_all());
+        REQUIRE(l->world);
+        RenderOptions opt;
+        opt.progress = false;
+        ImageRgb img = render::render(*l->world, opt);
+        // Central 8x8 pixels: all inside the silhouette. Without Russian roulette noise
+        // the value would be exact; 64 spp x 64 px keeps the error below 0.5%.
+        Rgb m = mean_over(img, 12, 12, 20, 20);
+        CHECK(m.x == Approx(rho).epsilon(0.005));
+        CHECK(m.y == Approx(rho).epsilon(0.005));
+        CHECK(img.at(0, 0).x == Approx(1.0f));  // background: the environment itself
+    }
+}
+
+TEST_CASE("furnace: a smooth glass sphere under uniform white is invisible", "[integrator]") {
+    auto l = load(write_scene("glass.json", sphere_scene(R"(dielectric_bsdf(N, vector(0), color(1), color(1), 0, 0, 1.5, \"ggx\"))",
+                                                         R"({"type": "constant", "radiance": [1, 1, 1]})")));
+    INFO(l->diag.format_all());
+    REQUIRE(l->world);
+    RenderOptions opt;
+    opt.progress = false;
+    Rgb m = mean_over(render::render(*l->world, opt), 12, 12, 20, 20);
+    CHECK(m.x == Approx(1.0f).epsilon(0.01));
+}
+
+TEST_CASE("max_depth: 1 shows only emitters, 2 is direct lighting", "[integrator]") {
+    const std::string env = R"({"type": "constant", "radiance": [1, 1, 1]})";
+    auto one = load(write_scene("d1.json", sphere_scene("color(0.5) * diffuse(N)", env, 1)));
+    auto two = load(write_scene("d2.json", sphere_scene("color(0.5) * diffuse(N)", env, 2)));
+    REQUIRE(one->world);
+    REQUIRE(two->world);
+    RenderOptions opt;
+    opt.progress = false;
+    ImageRgb a = render::render(*one->world, opt), b = render::render(*two->world, opt);
+    CHECK(mean_over(a, 12, 12, 20, 20).x == 0.0f);
+    CHECK(a.at(0, 0).x == Approx(1.0f));
+    // Direct light only: a convex sphere sees the whole sky, so one bounce gives rho.
+    CHECK(mean_over(b, 12, 12, 20, 20).x == Approx(0.5f).epsilon(0.01));
+}
+
+TEST_CASE("render: bit-identical images for any thread count", "[integrator]") {
+    auto l = load(write_scene("threads.json",
+                              sphere_scene(R"(0.5 * conductor_bsdf(N, vector(0), 0.3, 0.3, color(0.2), color(3), \"ggx\") + color(0.3) * diffuse(N))",
+                                           R"({"type": "constant", "radiance": [0.5, 0.7, 1]})")));
+    REQUIRE(l->world);
+    RenderOptions opt;
+    opt.progress = false;
+    opt.spp = 8;
+    opt.threads = 1;
+    ImageRgb a = render::render(*l->world, opt);
+    opt.threads = 2;
+    ImageRgb b = render::render(*l->world, opt);
+    CHECK(a.data == b.data);
+    opt.seed = 7;
+    CHECK(render::render(*l->world, opt).data != a.data);
+}
+
+TEST_CASE("closure plan: weights, sums, layers and emission", "[plan]") {
+    SourceManager sm;
+    Diagnostics diag(sm);
+    ShadingPoint sp;
+    sp.N = sp.Ng = Vec3(0, 0, 1);
+    sp.I = Vec3(0, 0, -1);
+    ShadeScratch scratch;
+    Bsdf bsdf;
+    auto plan_of = [&](const std::string& expr) {
+        auto m = load_expression(expr, sm, diag);
+        INFO(diag.format_all());
+        REQUIRE(m);
+        ClosurePlan p(*m);
+        p.shade(sp, scratch, bsdf);
+    };
+    plan_of("color(0.2, 0.4, 0.6) * diffuse(N) + 0.5 * diffuse(N)");
+    REQUIRE(bsdf.size() >= 1);
+    Rgb total = bsdf.albedo(Vec3(0, 0, 1));
+    CHECK(total.x == Approx(0.7f));
+    CHECK(total.z == Approx(1.1f));
+
+    // layer(top, base): base weighted by 1 - albedo(top) = 1 - F(normal incidence) for
+    // a smooth dielectric coat of IOR 1.5 (F = 0.04).
+    plan_of(R"(layer(dielectric_bsdf(N, vector(0), color(1), color(1), 0, 0, 1.5, "ggx"), color(0.5) * diffuse(N)))");
+    REQUIRE(bsdf.size() == 2);
+    CHECK(bsdf.albedo(Vec3(0, 0, 1)).x == Approx(0.04f + 0.96f * 0.5f).epsilon(1e-3));
+
+    plan_of("color(3, 2, 1) * emission()");
+    CHECK(bsdf.size() == 0);
+    CHECK(bsdf.emission.x == 3.0f);
+    CHECK(bsdf.emission.z == 1.0f);
+
+    plan_of("uniform_edf(color(2)) * 0.5");
+    CHECK(bsdf.emission.y == Approx(1.0f));
+
+    // Negative and NaN-producing weights are guarded to zero.
+    plan_of("color(-1, 0.5, 0.5) * diffuse(N)");
+    CHECK(bsdf.albedo(Vec3(0, 0, 1)).x == 0.0f);
+}
+
+TEST_CASE("closure plan: every catalog BSDF the tracer models yields a lobe", "[plan]") {
+    SourceManager sm;
+    Diagnostics diag(sm);
+    ShadingPoint sp;
+    sp.N = sp.Ng = Vec3(0, 0, 1);
+    sp.I = normalize(Vec3(0.3f, 0, -1));
+    ShadeScratch scratch;
+    Bsdf bsdf;
+    const char* exprs[] = {
+        "diffuse(N)", "oren_nayar(N, 0.3)", "translucent(N)", "phong(N, 20)", "ward(N, vector(1, 0, 0), 0.2, 0.1)",
+        R"(microfacet("ggx", N, vector(0), 0.2, 0.2, 1.5, 2))", R"(microfacet("beckmann", N, 0.3, 1.5, 0))",
+        "reflection(N, 1.5)", "refraction(N, 1.5)", "transparent()", "transparent_bsdf()",
+        "subsurface_bssrdf(N, color(0.5), color(1), 0)", "oren_nayar_diffuse_bsdf(N, color(0.5), 0.3)",
+        "burley_diffuse_bsdf(N, color(0.5), 0.3)", "translucent_bsdf(N, color(0.5))", "sheen_bsdf(N, color(0.5), 0.3)",
+        R"(dielectric_bsdf(N, vector(0), color(1), color(1), 0.2, 0.2, 1.5, "ggx"))",
+        R"(conductor_bsdf(N, vector(0), 0.2, 0.2, color(0.2), color(3), "beckmann"))",
+        R"(generalized_schlick_bsdf(N, vector(0), color(1), color(0), 0.2, 0.2, color(0.04), color(1), 5, "ggx"))"};
+    for (const char* e : exprs) {
+        auto m = load_expression(e, sm, diag);
+        INFO(e << "\n" << diag.format_all());
+        REQUIRE(m);
+        ClosurePlan p(*m);
+        CHECK(p.may_scatter());
+        p.shade(sp, scratch, bsdf);
+        CHECK(bsdf.size() == 1);
+        CHECK_FALSE(bsdf.empty());
+    }
+}
+
+TEST_CASE("scene files: errors point at file:line:col", "[scene]") {
+    struct Bad {
+        const char* text;
+        const char* message;
+        int line;
+    };
+    const Bad cases[] = {
+        {"{\n  \"camera\": {\"eye\": [0, 0], \"look_at\": [0, 0, 0], \"fov_x\": 30}\n}", "\"eye\" must be an array of 3", 2},
+        {"{\n  \"camera\": {\"eye\": [0, 0, 4], \"look_at\": [0, 0, 0], \"fov_x\": 30},\n  \"objects\": [\n    {\"mesh\": \"missing.obj\", \"material\": {\"expression\": \"diffuse(N)\"}}\n  ]\n}",
+         "missing.obj", 4},
+        {"{\n  \"camera\": {\"eye\": [0, 0, 4], \"look_at\": [0, 0, 0], \"fov_x\": 30},\n  \"film\": {\"width\": -3}\n}",
+         "\"width\" must be an integer", 3},
+        {"{\n  \"camera\": {\"eye\": [0, 0, 4], \"look_at\": [0, 0, 0], \"fov_x\": 30},\n  \"environment\": {\"type\": \"sky\"}\n}",
+         "unknown environment type", 3},
+        {"{\n  \"camera\": {\"eye\": [0, 0, 4],\n  \"look_at\": [0, 0, 0] ", "invalid JSON", 3},
+    };
+    for (const Bad& b : cases) {
+        SourceManager sm;
+        Diagnostics diag(sm);
+        auto s = load_scene(write_scene("bad.json", b.text), load_material_with_frontend, sm, diag);
+        std::string out = diag.format_all();
+        INFO(out);
+        CHECK_FALSE(s);
+        CHECK(out.find(b.message) != std::string::npos);
+        CHECK(out.find("bad.json:" + std::to_string(b.line) + ":") != std::string::npos);
+    }
+}
