@@ -19,7 +19,8 @@ inline bool override_text(const nlohmann::json& v, Type t, std::string& out) {
         return true;
     }
     if (v.is_boolean()) {
-        out = v.get<bool>() ? "1" : "0";
+        // (std::string, not a literal: g++ 12 raises a false -Wrestrict on literal assignment)
+        out = std::string(1, v.get<bool>() ? '1' : '0');
         return true;
     }
     if (v.is_string()) {
