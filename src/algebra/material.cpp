@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <type_traits>
 
 #include "algebra/fold.h"
 
@@ -49,12 +50,54 @@ struct SummandKey {
     auto operator<=>(const SummandKey&) const = default;
 };
 
+// A vector whose first N elements live on the stack. The builders run at every rewrite
+// step, and heap allocation of their temporaries was their main cost. T must be
+// trivially copyable (no initialisers run for the inline storage).
+template <class T, size_t N>
+class SmallVec {
+public:
+    static_assert(std::is_trivially_copyable_v<T>);
+    SmallVec() = default;
+    SmallVec(const SmallVec&) = delete;
+    SmallVec& operator=(const SmallVec&) = delete;
+
+    void push_back(const T& v) {
+        if (size_ == cap_) grow();
+        data_[size_++] = v;
+    }
+    size_t size() const { return size_; }
+    bool empty() const { return size_ == 0; }
+    T* begin() { return data_; }
+    T* end() { return data_ + size_; }
+    T& operator[](size_t i) { return data_[i]; }
+    std::span<const T> span() const { return {data_, size_}; }
+
+private:
+    void grow() {
+        std::vector<T> bigger(cap_ * 2);
+        std::copy(data_, data_ + size_, bigger.begin());
+        heap_.swap(bigger);
+        data_ = heap_.data();
+        cap_ = heap_.size();
+    }
+    T inline_[N];
+    std::vector<T> heap_;
+    T* data_ = inline_;
+    size_t size_ = 0;
+    size_t cap_ = N;
+};
+
+// A summand split into its weight (kNoTerm for 1) and base.
+struct Part {
+    TermId w, b;
+};
+
 }  // namespace
 
 Material::Material(const Catalog& catalog) : catalog_(&catalog) {
     terms_.reserve(256);
     kids_.reserve(512);
-    table_.assign(512, kNoTerm);
+    table_.assign(512, Slot{});
     null_ = intern(Op::Sum, Type::Closure, 0, nullptr, {});
 }
 
@@ -65,16 +108,24 @@ TermId Material::intern(Op op, Type type, int32_t ival, const float fin[3], std:
         // -0 and +0 are the same constant; keep hash-consing from telling them apart.
         for (int i = 0; i < 3; ++i) f[i] = fin[i] == 0.0f ? 0.0f : fin[i];
     }
-    uint64_t h = hash_key(op, type, ival, f, kid_ids);
+    const uint32_t h = static_cast<uint32_t>(hash_key(op, type, ival, f, kid_ids));
     size_t mask = table_.size() - 1;
     size_t slot = h & mask;
-    while (table_[slot] != kNoTerm) {
-        const Term& t = terms_[table_[slot]];
-        if (t.op == op && t.type == type && t.ival == ival && fbits(t.f[0]) == fbits(f[0]) &&
-            fbits(t.f[1]) == fbits(f[1]) && fbits(t.f[2]) == fbits(f[2]) && t.nkids == kid_ids.size() &&
-            std::equal(kid_ids.begin(), kid_ids.end(), kids_.begin() + t.kids_begin))
-            return table_[slot];
+    while (table_[slot].id != kNoTerm) {
+        if (table_[slot].hash == h) {
+            const Term& t = terms_[table_[slot].id];
+            if (t.op == op && t.type == type && t.ival == ival && fbits(t.f[0]) == fbits(f[0]) &&
+                fbits(t.f[1]) == fbits(f[1]) && fbits(t.f[2]) == fbits(f[2]) && t.nkids == kid_ids.size() &&
+                std::equal(kid_ids.begin(), kid_ids.end(), kids_.begin() + t.kids_begin))
+                return table_[slot].id;
+        }
         slot = (slot + 1) & mask;
+    }
+    if (!kid_ids.empty() && kid_ids.data() >= kids_.data() && kid_ids.data() < kids_.data() + kids_.size()) {
+        // The children are a span of this arena (e.g. kids(x)): appending could
+        // reallocate under it, so copy them out first.
+        std::vector<TermId> copy(kid_ids.begin(), kid_ids.end());
+        return intern(op, type, ival, f, copy, loc);
     }
     Term t;
     t.op = op;
@@ -87,17 +138,16 @@ TermId Material::intern(Op op, Type type, int32_t ival, const float fin[3], std:
     kids_.insert(kids_.end(), kid_ids.begin(), kid_ids.end());
     TermId id = static_cast<TermId>(terms_.size());
     terms_.push_back(t);
-    table_[slot] = id;
+    table_[slot] = {id, h};
     if (++table_count_ * 2 > table_.size()) {
-        // Grow and re-insert; the hash only depends on the stored key.
-        std::vector<TermId> old(table_.size() * 2, kNoTerm);
+        // Grow and re-insert by the stored hashes.
+        std::vector<Slot> old(table_.size() * 2);
         table_.swap(old);
         mask = table_.size() - 1;
-        for (TermId e : old) {
-            if (e == kNoTerm) continue;
-            const Term& x = terms_[e];
-            size_t s = hash_key(x.op, x.type, x.ival, x.f, kids(e)) & mask;
-            while (table_[s] != kNoTerm) s = (s + 1) & mask;
+        for (const Slot& e : old) {
+            if (e.id == kNoTerm) continue;
+            size_t s = e.hash & mask;
+            while (table_[s].id != kNoTerm) s = (s + 1) & mask;
             table_[s] = e;
         }
     }
@@ -229,15 +279,14 @@ TermId Material::call(Fn fn, Type result, std::span<const TermId> args, SourceLo
 }
 
 TermId Material::apply(Fn fn, std::span<const TermId> args, SourceLoc loc) {
-    std::vector<Type> types;
-    types.reserve(args.size());
+    SmallVec<Type, 8> types;
     for (TermId a : args) types.push_back(terms_[a].type);
     const BuiltinInfo& info = builtin_info(fn);
     Type result;
     bool promote = false;
     switch (fn) {
         case Fn::Select:
-            result = widest_type(std::span<const Type>(types).subspan(1));
+            result = widest_type(types.span().subspan(1));
             promote = true;
             break;
         case Fn::Eq: case Fn::Ne: case Fn::Lt: case Fn::Le: case Fn::Gt: case Fn::Ge:
@@ -245,15 +294,16 @@ TermId Material::apply(Fn fn, std::span<const TermId> args, SourceLoc loc) {
             promote = true;
             break;
         default:
-            result = builtin_result_type(fn, types);
+            result = builtin_result_type(fn, types.span());
             promote = info.result == ResultRule::Widest;
             break;
     }
     if (!promote) return call(fn, result, args, loc);
     Type target = fn == Fn::Eq || fn == Fn::Ne || fn == Fn::Lt || fn == Fn::Le || fn == Fn::Gt || fn == Fn::Ge
-                      ? widest_type(types)
+                      ? widest_type(types.span())
                       : result;
-    std::vector<TermId> conv(args.begin(), args.end());
+    SmallVec<TermId, 8> conv;
+    for (TermId a : args) conv.push_back(a);
     size_t first = fn == Fn::Select ? 1 : 0;
     for (size_t i = first; i < conv.size(); ++i) {
         Type t = terms_[conv[i]].type;
@@ -263,7 +313,7 @@ TermId Material::apply(Fn fn, std::span<const TermId> args, SourceLoc loc) {
         if (t == Type::Int && target == Type::Int) continue;
         conv[i] = convert(conv[i], target, loc);
     }
-    return call(fn, result, conv, loc);
+    return call(fn, result, conv.span(), loc);
 }
 
 TermId Material::fold(Fn fn, Type result, std::span<const TermId> args, SourceLoc loc) {
@@ -321,11 +371,12 @@ TermId Material::scale(TermId weight, TermId c, SourceLoc loc) {
     if (is_const_one(weight)) return c;
     const Term& t = terms_[c];
     if (t.op == Op::Sum) {
-        // Weights are pushed onto the lobes: w * (a + b) = w*a + w*b.
-        std::vector<TermId> parts;
-        parts.reserve(t.nkids);
-        for (TermId k : kids(c)) parts.push_back(scale(weight, k, loc));
-        return sum(parts, loc);
+        // Weights are pushed onto the lobes: w * (a + b) = w*a + w*b. The children are
+        // copied first: scaling them grows the arena under kids(c).
+        SmallVec<TermId, 16> lobes, parts;
+        for (TermId k : kids(c)) lobes.push_back(k);
+        for (TermId k : lobes) parts.push_back(scale(weight, k, loc));
+        return sum(parts.span(), loc);
     }
     if (t.op == Op::Scale) {
         TermId w = apply(Fn::Mul, {weight, kid(c, 0)}, loc);
@@ -336,11 +387,10 @@ TermId Material::scale(TermId weight, TermId c, SourceLoc loc) {
 
 TermId Material::sum(std::span<const TermId> cs, SourceLoc loc) {
     // Flatten into (weight, base) pairs; kNoTerm weight means 1.
-    std::vector<std::pair<TermId, TermId>> parts;
-    parts.reserve(cs.size() * 2);
+    SmallVec<Part, 16> parts;
     auto push = [&](TermId k) {
         auto [w, b] = split_scale(k);
-        parts.emplace_back(w, b);
+        parts.push_back({w, b});
     };
     for (TermId c : cs) {
         const Term& t = terms_[c];
@@ -355,19 +405,29 @@ TermId Material::sum(std::span<const TermId> cs, SourceLoc loc) {
         const Term& t = terms_[b];
         return t.op == Op::Closure ? SummandKey{0, static_cast<uint32_t>(t.ival), b} : SummandKey{1, 0, b};
     };
-    std::stable_sort(parts.begin(), parts.end(),
-                     [&](const auto& a, const auto& b) { return key(a.second) < key(b.second); });
+    // Stable, so that the weights of equal bases add in argument order. Insertion sort
+    // for the usual few summands: std::stable_sort allocates a buffer.
+    auto less = [&](const Part& a, const Part& b) { return key(a.b) < key(b.b); };
+    if (parts.size() <= 32) {
+        for (size_t i = 1; i < parts.size(); ++i) {
+            Part p = parts[i];
+            size_t j = i;
+            for (; j > 0 && less(p, parts[j - 1]); --j) parts[j] = parts[j - 1];
+            parts[j] = p;
+        }
+    } else {
+        std::stable_sort(parts.begin(), parts.end(), less);
+    }
     // Merge equal bases by adding their weights: 0.5*d + 0.5*d = d.
-    std::vector<TermId> out;
-    out.reserve(parts.size());
+    SmallVec<TermId, 16> out;
     for (size_t i = 0; i < parts.size();) {
-        TermId base = parts[i].second;
-        TermId w = parts[i].first;
+        TermId base = parts[i].b;
+        TermId w = parts[i].w;
         size_t j = i + 1;
-        if (j < parts.size() && parts[j].second == base) {
+        if (j < parts.size() && parts[j].b == base) {
             if (w == kNoTerm) w = const_color(1, 1, 1);
-            for (; j < parts.size() && parts[j].second == base; ++j) {
-                TermId wj = parts[j].first == kNoTerm ? const_color(1, 1, 1) : parts[j].first;
+            for (; j < parts.size() && parts[j].b == base; ++j) {
+                TermId wj = parts[j].w == kNoTerm ? const_color(1, 1, 1) : parts[j].w;
                 w = apply(Fn::Add, {w, wj}, loc);
             }
         }
@@ -380,7 +440,7 @@ TermId Material::sum(std::span<const TermId> cs, SourceLoc loc) {
     }
     if (out.empty()) return null_;
     if (out.size() == 1) return out[0];
-    return intern(Op::Sum, Type::Closure, 0, nullptr, out, loc);
+    return intern(Op::Sum, Type::Closure, 0, nullptr, out.span(), loc);
 }
 
 TermId Material::add(TermId a, TermId b, SourceLoc loc) {

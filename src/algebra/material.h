@@ -128,22 +128,34 @@ public:
     std::vector<std::string> notes;  // e.g. "closure input 'base' left free", "approximated: thinlayer"
 
 private:
-    struct KeyHash {
-        const Material* m;
-        size_t operator()(TermId id) const;
+    // A vector whose copies keep room to grow: a material is copied to be extended
+    // (a rewrite appends its terms to a copy of the input), and an exactly sized copy
+    // would be reallocated and copied again by the first append.
+    template <class T>
+    struct GrowableVector : std::vector<T> {
+        GrowableVector() = default;
+        GrowableVector(const GrowableVector& o) : std::vector<T>() {
+            this->reserve(o.size() + o.size() / 2 + 64);
+            this->insert(this->end(), o.begin(), o.end());
+        }
+        GrowableVector(GrowableVector&&) noexcept = default;
+        GrowableVector& operator=(const GrowableVector&) = default;
+        GrowableVector& operator=(GrowableVector&&) noexcept = default;
     };
-    struct KeyEq {
-        const Material* m;
-        bool operator()(TermId a, TermId b) const;
+    // A slot of the hash-consing table: the term and the low 32 bits of its key's hash,
+    // so that probing compares terms only on a hash match and growing needs no rehash.
+    struct Slot {
+        TermId id = kNoTerm;
+        uint32_t hash = 0;
     };
     TermId fold(Fn fn, Type result, std::span<const TermId> args, SourceLoc loc);
     TermId make_scale_raw(TermId w, TermId b, SourceLoc loc);
 
     const Catalog* catalog_;
-    std::vector<Term> terms_;
-    std::vector<TermId> kids_;
+    GrowableVector<Term> terms_;
+    GrowableVector<TermId> kids_;
     // Open-addressing hash set of term ids (kNoTerm = empty), sized to a power of two.
-    std::vector<TermId> table_;
+    std::vector<Slot> table_;
     size_t table_count_ = 0;
     std::vector<std::string> strings_;
     std::unordered_map<std::string, uint32_t> string_ids_;

@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <chrono>
 #include <cmath>
@@ -145,6 +146,7 @@ struct RowScratch {
     std::vector<float> u, v, P[3], N[3], I[3];
     std::vector<int> texel;  // lane -> x
     std::vector<std::vector<float>> out;  // root*3 + c -> lanes
+    std::vector<std::array<float*, 3>> outp;  // the evaluator's view of `out`
 };
 
 }  // namespace
@@ -276,6 +278,9 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
                     for (int c = 0; c < 3; ++c) grow(rs.P[c]), grow(rs.N[c]), grow(rs.I[c]);
                 rs.out.resize(jobs.size() * 3);
                 for (auto& o : rs.out) grow(o);
+                rs.outp.resize(jobs.size());
+                for (size_t j = 0; j < jobs.size(); ++j)
+                    for (int c = 0; c < 3; ++c) rs.outp[j][c] = rs.out[j * 3 + c].data();
                 if (rs.texel.size() < size_t(res)) rs.texel.resize(size_t(res));
                 for (int y = rows.begin(); y < rows.end(); ++y) {
                     // Lanes: the covered texels of the row, spt samples each.
@@ -311,16 +316,22 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
                         in.u = rs.u.data(), in.v = rs.v.data();
                         if (need_geometry)
                             for (int c = 0; c < 3; ++c) in.P[c] = rs.P[c].data(), in.N[c] = rs.N[c].data(), in.I[c] = rs.I[c].data();
-                        std::vector<std::array<float*, 3>> outp(jobs.size());
-                        for (size_t j = 0; j < jobs.size(); ++j)
-                            for (int c = 0; c < 3; ++c) outp[j][c] = rs.out[j * 3 + c].data();
                         rs.ev.run(prog, in,
-                                  std::span<float* const[3]>(reinterpret_cast<float* const(*)[3]>(outp.data()), outp.size()));
+                                  std::span<float* const[3]>(reinterpret_cast<float* const(*)[3]>(rs.outp.data()),
+                                                             rs.outp.size()));
                         // Average the samples of each texel; an Inf sample (FLT_MAX after the
                         // evaluator's scrub) makes its texel that marker.
                         for (size_t j = 0; j < jobs.size(); ++j) {
                             BakedImage& img = images[j][ti];
                             const int nc = img.channels;
+                            float* row = img.px.data() + size_t(y) * res * nc;
+                            if (spt == 1) {  // one sample: the texel is the value
+                                for (int c = 0; c < nc; ++c) {
+                                    const float* o = rs.out[j * 3 + c].data();
+                                    for (size_t t = 0; t < nt; ++t) row[size_t(rs.texel[t]) * nc + c] = o[t];
+                                }
+                                continue;
+                            }
                             for (int c = 0; c < nc; ++c) {
                                 const float* o = rs.out[j * 3 + c].data();
                                 for (size_t t = 0; t < nt; ++t) {
@@ -330,8 +341,7 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
                                         if (x == FLT_MAX || x == -FLT_MAX) marker = x;
                                         acc += x;
                                     }
-                                    float val = marker != 0 ? marker : (spt == 1 ? acc : acc / float(spt));
-                                    img.px[(size_t(y) * res + rs.texel[t]) * nc + c] = val;
+                                    row[size_t(rs.texel[t]) * nc + c] = marker != 0 ? marker : acc / float(spt);
                                 }
                             }
                         }

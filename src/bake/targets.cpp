@@ -9,23 +9,26 @@
 
 namespace cl::bake {
 
-std::vector<BakeTarget> closure_argument_targets(const Material& m, TermId root) {
-    std::vector<BakeTarget> out;
-    if (root == kNoTerm) return out;
+namespace {
+
+// Calls f(term, name) for every numeric closure argument and closure weight below
+// root, in a deterministic (depth-first, id) order, once per distinct term, named
+// "<closure>_<param>" / "<closure>_weight", then "_2", "_3" ... for repeats. Every
+// argument is numbered, computed or not, so a name stays with its place in the
+// closure tree whether the argument is baked or is a constant.
+template <class F>
+void for_each_argument(const Material& m, TermId root, F&& f) {
+    if (root == kNoTerm) return;
     std::set<TermId> seen, taken;
     std::map<std::string, int> uses;
     auto add = [&](TermId t, std::string name) {
-        const Term& tt = m.term(t);
-        if (tt.op != Op::Call || !is_numeric(tt.type) || !taken.insert(t).second) return;
-        int n = ++uses[name];
-        if (n > 1) name += fmt::format("_{}", n);
-        BakeTarget bt;
-        bt.term = t, bt.name = std::move(name);
-        out.push_back(std::move(bt));
+        if (!is_numeric(m.term(t).type) || !taken.insert(t).second) return;
+        const int n = ++uses[name];
+        f(t, n > 1 ? fmt::format("{}_{}", name, n) : std::move(name));
     };
     std::vector<TermId> stack{root};
     std::vector<TermId> order;
-    while (!stack.empty()) {  // closures in a deterministic (depth-first, id) order
+    while (!stack.empty()) {
         TermId id = stack.back();
         stack.pop_back();
         if (!seen.insert(id).second || !m.term(id).is_closure()) continue;
@@ -50,6 +53,26 @@ std::vector<BakeTarget> closure_argument_targets(const Material& m, TermId root)
             }
         }
     }
+}
+
+}  // namespace
+
+std::vector<BakeTarget> closure_argument_targets(const Material& m, TermId root) {
+    std::vector<BakeTarget> out;
+    for_each_argument(m, root, [&](TermId t, std::string name) {
+        if (m.term(t).op == Op::Call) out.emplace_back(t, std::move(name));
+    });
+    return out;
+}
+
+std::vector<FoldedConstant> constant_arguments(const Material& m, TermId root) {
+    std::vector<FoldedConstant> out;
+    for_each_argument(m, root, [&](TermId t, std::string name) {
+        FoldedConstant c;
+        if (!m.const_value(t, c.value)) return;
+        c.name = std::move(name), c.source = t, c.constant = t;
+        out.push_back(std::move(c));
+    });
     return out;
 }
 

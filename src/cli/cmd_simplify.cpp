@@ -1,12 +1,16 @@
 // closure-lod simplify FILE|-e EXPR --target NAME: rewrite a material to a target's
 // normal form and write it as OSL (re-parseable) plus an optional JSON description.
+// With --bake DIR [--mesh M.obj] [--res N | --texel-density D | --screen-size PX]
+// [--spp K] the simplified closure's arguments are folded and baked to EXR first.
 #include <fmt/format.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
+#include "cli/bake_options.h"
 #include "cli/command.h"
+#include "cli/simplify_max_error.h"
 #include "core/atomic_file.h"
 #include "emit/emit_json.h"
 #include "emit/emit_osl.h"
@@ -22,6 +26,8 @@ struct SimplifyArgs {
     std::string file, expr, target, rules, out;
     bool json = false, trace = false;
     std::vector<std::string> options;
+    MaxErrorArgs max_error;  // --max-error: the level is chosen by measurement (simplify_max_error.h)
+    BakeCliArgs bake;        // --bake DIR: the simplified material's arguments are baked (bake_options.h)
 };
 
 // "k=v" -> (k, v); an error message when malformed.
@@ -39,6 +45,7 @@ std::string parse_overrides(const std::vector<std::string>& in, std::vector<std:
 }
 
 int run_simplify(const SimplifyArgs& a) {
+    if (a.max_error.given()) return run_simplify_max_error(a.file, a.out, a.json, a.max_error);
     if (a.file.empty() == a.expr.empty()) {
         std::fprintf(stderr, "closure-lod simplify: give exactly one of FILE or -e EXPR\n");
         return kExitBadInput;
@@ -87,6 +94,9 @@ int run_simplify(const SimplifyArgs& a) {
     for (const rw::TraceEvent& e : trace)
         std::fprintf(stderr, "%s\n", rw::format_trace(e, *m, *rs, diag).c_str());
 
+    // --bake: fold and bake the simplified closure's arguments; the OSL then reads the textures.
+    if (a.bake.given() || a.bake.list)
+        if (int rc = bake_for_cli(r.material, sm, a.file, a.bake, "simplify"); rc != kExitOk || a.bake.list) return rc;
     std::string osl = emit_osl(r.material);
     nlohmann::ordered_json j = rw::normal_form_json(r, *rs);
     j["source"] = m->source_path;
@@ -125,6 +135,8 @@ const Registration reg{Command{
         app.add_flag("--json", a->json, "JSON description of the normal form reached (stdout without -o)");
         app.add_flag("--trace", a->trace, "Print every rule applied, its node and location (stderr)");
         app.add_option("--option", a->options, "Override a rule-set option: NAME=VALUE (repeatable)");
+        add_max_error_options(app, a->max_error);
+        add_bake_options(app, a->bake, false);
         return [a] { return run_simplify(*a); };
     }}};
 

@@ -1,6 +1,7 @@
 // closure-lod trade FILE|DIR --scene S.json: measures the speed/accuracy trade of each
 // material's LOD sequence in one scene and writes trade.csv, trade.json, the trade
-// curve (trade.svg) and a contact sheet (contact_sheet.png).
+// curve (trade.svg), a contact sheet (contact_sheet.png) and the per-level summary
+// (summary.md, also printed). Exit 2 when a shader or the scene is bad input.
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -11,6 +12,8 @@
 #include "core/atomic_file.h"
 #include "core/progress.h"
 #include "pipeline/batch_inputs.h"
+#include "render/material_loader.h"
+#include "render/scene.h"
 #include "rewrite/lod_chain.h"
 #include "trade/trade_report.h"
 
@@ -23,7 +26,8 @@ namespace fs = std::filesystem;
 struct TradeArgs {
     std::string input, scene, out = "out/trade";
     std::vector<std::string> targets;
-    int spp = 16, width = 0, height = 0, threads = 0, limit = 0;
+    int spp = 16, width = 0, height = 0, threads = 0, limit = 0, reference_factor = 4;
+    bool no_bake = false, no_equal_time = false;
 };
 
 int run_trade(const TradeArgs& a) {
@@ -40,6 +44,11 @@ int run_trade(const TradeArgs& a) {
         }
     }
     if (a.limit > 0 && paths.size() > size_t(a.limit)) paths.resize(a.limit);
+    // A bad scene would fail every material the same way: say it once.
+    if (!render::load_scene(a.scene, render::load_material_with_frontend, sm, diag)) {
+        diag.print(stderr);
+        return kExitBadInput;
+    }
     std::vector<std::string> targets = a.targets.empty() ? rw::default_lod_targets() : a.targets;
     std::vector<std::unique_ptr<rw::RuleSet>> owned;
     std::vector<const rw::RuleSet*> sets;
@@ -58,13 +67,17 @@ int run_trade(const TradeArgs& a) {
     opt.height = a.height;
     opt.threads = a.threads;
     opt.targets = targets;
+    opt.reference_factor = a.reference_factor;
+    opt.bake = !a.no_bake;
+    opt.equal_time = !a.no_equal_time;
     std::vector<trade::MaterialTrade> all;
     Progress progress("trade", paths.size());
-    size_t failed = 0;
+    size_t failed = 0, bad_input = 0;
     for (const std::string& p : paths) {
         all.push_back(trade::measure_material(p, sets, opt));
         if (!all.back().ok) {
             ++failed;
+            bad_input += all.back().bad_input;
             std::fprintf(stderr, "%s\n", all.back().error.c_str());
         }
         progress.advance();
@@ -75,18 +88,18 @@ int run_trade(const TradeArgs& a) {
     if (err.empty()) err = write_file_atomic(out / "trade.csv", trade::trade_csv(all));
     if (err.empty()) err = write_file_atomic(out / "trade.json", trade::trade_json(all, opt));
     if (err.empty()) err = write_file_atomic(out / "trade.svg", trade::trade_svg(all));
+    std::string summary = trade::trade_summary_markdown(all, opt);
+    if (err.empty()) err = write_file_atomic(out / "summary.md", summary);
     if (err.empty() && failed < all.size()) err = trade::write_contact_sheet((out / "contact_sheet.png").string(), all);
     if (!err.empty()) {
         std::fprintf(stderr, "closure-lod trade: error: %s\n", err.c_str());
         return kExitFailure;
     }
-    std::printf("%-20s %6s %14s %14s %12s %12s\n", "level", "count", "median relMSE", "p95 relMSE", "median FLIP",
-                "median x");
-    for (const trade::LevelSummary& s : trade::summarise_levels(all))
-        std::printf("%-20s %6zu %14.4g %14.4g %12.4f %12.2f\n", s.level.c_str(), s.count, s.median_relmse_bias,
-                    s.p95_relmse_bias, s.median_flip, s.median_speedup);
-    std::printf("trade: %zu materials (%zu failed); outputs in %s/\n", all.size(), failed, a.out.c_str());
-    return failed ? kExitFailure : kExitOk;
+    std::fputs(summary.c_str(), stdout);
+    std::printf("trade: outputs in %s/\n", a.out.c_str());
+    // A broken shader or scene is bad input (2) even among good ones; any other
+    // material that could not be measured is a failure (1).
+    return bad_input ? kExitBadInput : failed ? kExitFailure : kExitOk;
 }
 
 const Registration reg{Command{
@@ -102,6 +115,10 @@ const Registration reg{Command{
         app.add_option("--threads", a->threads, "Render threads (default: all cores)");
         app.add_option("--targets", a->targets, "Targets, richest first (default: the LOD chain)")->delimiter(',');
         app.add_option("--limit", a->limit, "Only the first N materials");
+        app.add_option("--reference-factor", a->reference_factor, "Reference spp = spp x this (default 4)")
+            ->check(CLI::Range(1, 1024));
+        app.add_flag("--no-bake", a->no_bake, "Skip the bake cost columns");
+        app.add_flag("--no-equal-time", a->no_equal_time, "Skip the equal-time renders");
         return [a] { return run_trade(*a); };
     }}};
 

@@ -1,4 +1,5 @@
 // closure-lod validate ORIGINAL SIMPLIFIED --scene S.json [--max-error E] [--spp N] [-o DIFF.png]
+#include <cmath>
 #include <filesystem>
 
 #include "cli/command.h"
@@ -49,14 +50,15 @@ int run_validate(const ValidateArgs& a) {
         std::fprintf(stderr, "closure-lod: error: %s\n", e.what());
         return kExitBadInput;
     }
+    const metrics::BiasNoise& e = r.error;
     std::printf("scene        %s (%dx%d, %llu samples in %.1f s)\n", a.scene.c_str(), r.original.width,
                 r.original.height, (unsigned long long)r.samples, r.seconds);
-    std::printf("relMSE       %.6g   (noise %.3g, bias %.6g +- %.2g)\n", r.rel_mse, r.noise_rel_mse, r.bias_rel_mse,
-                r.bias_rel_mse_se);
-    std::printf("RMSE         %.6g   (noise %.3g, bias %.6g)\n", r.rmse, std::sqrt(r.noise_mse), r.bias_rmse);
-    std::printf("max error    %.6g   at pixel (%d, %d)\n", r.max_error, r.max_x, r.max_y);
-    std::printf("verdict      %s\n", r.bias_significant() ? "the images differ beyond Monte Carlo noise (bias)"
-                                                          : "the difference is within Monte Carlo noise");
+    std::printf("relMSE       %.6g   (noise %.3g + %.3g, bias %.6g +- %.2g)\n", e.of_means.relmse, e.relmse_noise_ref,
+                e.relmse_noise_test, e.relmse_bias, e.relmse_bias_se);
+    std::printf("RMSE         %.6g   (noise %.3g, bias %.6g)\n", e.of_means.rmse, std::sqrt(e.mse_noise), e.rmse_bias());
+    std::printf("max error    %.6g   at pixel (%d, %d)\n", e.of_means.max_abs, e.of_means.max_x, e.of_means.max_y);
+    std::printf("verdict      %s\n", e.significant ? "the images differ beyond Monte Carlo noise (bias)"
+                                                   : "the difference is within Monte Carlo noise");
     std::string err;
     if (!a.diff_png.empty() && !(err = render::write_png_raw(a.diff_png, r.error_map)).empty()) {
         std::fprintf(stderr, "closure-lod: error: %s\n", err.c_str());
@@ -69,9 +71,9 @@ int run_validate(const ValidateArgs& a) {
                 return kExitFailure;
             }
     }
-    if (a.max_error >= 0 && r.exceeds(a.max_error)) {
-        std::printf("FAIL         bias relMSE %.6g (+- %.2g) exceeds --max-error %.6g\n", r.bias_rel_mse,
-                    r.bias_rel_mse_se, a.max_error);
+    if (a.max_error >= 0 && e.exceeds(a.max_error)) {
+        std::printf("FAIL         bias relMSE %.6g (+- %.2g) exceeds --max-error %.6g\n", e.relmse_bias,
+                    e.relmse_bias_se, a.max_error);
         return kExitFailure;
     }
     return kExitOk;

@@ -6,6 +6,8 @@
 #include <climits>
 #include <cmath>
 
+#include "core/string_literal.h"
+
 namespace cl::emit {
 namespace {
 
@@ -78,24 +80,7 @@ std::string osl_int(int v) {
     return fmt::format("{}", v);
 }
 
-std::string osl_string(const std::string& s) {
-    std::string out = "\"";
-    for (unsigned char c : s) {
-        switch (c) {
-            case '"': out += "\\\""; break;
-            case '\\': out += "\\\\"; break;
-            case '\n': out += "\\n"; break;
-            case '\t': out += "\\t"; break;
-            case '\r': out += "\\r"; break;
-            default:
-                if (c < 0x20 || c == 0x7F)
-                    out += fmt::format("\\{:03o}", c);
-                else
-                    out += static_cast<char>(c);
-        }
-    }
-    return out + "\"";
-}
+std::string osl_string(const std::string& s) { return quote_string_literal(s); }
 
 std::string osl_type(Type t) { return std::string(type_name(t)); }
 
@@ -119,12 +104,12 @@ bool ExprPrinter::is_default_keyword(const Material& m, const ClosureParam& kw, 
 std::string ExprPrinter::print(TermId id) {
     if (const std::string* n = name_of_(id)) return *n;
     build(id);
-    return pieces_[id].text;
+    return render(id);
 }
 
 std::string ExprPrinter::print_definition(TermId id) {
     build(id);
-    return pieces_[id].text;
+    return render(id);
 }
 
 void ExprPrinter::build(TermId root) {
@@ -146,122 +131,210 @@ void ExprPrinter::build(TermId root) {
     }
     std::sort(todo.begin(), todo.end());
     for (TermId id : todo) {
-        pieces_[id] = make(id);
-        pieces_[id].done = true;
+        Piece p = make(id);
+        if (!p.parts.empty()) {
+            const Part& f = p.parts.front();
+            p.first = f.kid == kNoTerm ? f.text[0] : first_of_operand(f.kid, f.min_prec);
+        }
+        p.done = true;
+        pieces_[id] = std::move(p);
     }
 }
 
-std::string ExprPrinter::operand(TermId id, int min_prec) const {
-    if (const std::string* n = name_of_(id)) return *n;
-    const Piece& p = pieces_[id];
-    return p.prec < min_prec ? "(" + p.text + ")" : p.text;
-}
-
-std::string ExprPrinter::args(TermId id, size_t from) const {
+std::string ExprPrinter::render(TermId id) const {
     std::string out;
-    auto kids = m_.kids(id);
-    for (size_t i = from; i < kids.size(); ++i) {
-        if (i > from) out += ", ";
-        out += operand(kids[i], kTernary);
+    struct Open {
+        const Piece* piece;
+        size_t next;
+        bool close;  // write ')' when done
+    };
+    std::vector<Open> stack{{&pieces_[id], 0, false}};
+    while (!stack.empty()) {
+        Open& top = stack.back();
+        if (top.next == top.piece->parts.size()) {
+            if (top.close) out += ')';
+            stack.pop_back();
+            continue;
+        }
+        const Part& part = top.piece->parts[top.next++];
+        if (part.kid == kNoTerm) {
+            out += part.text;
+            continue;
+        }
+        const Piece& kid = pieces_[part.kid];
+        bool paren = kid.prec < part.min_prec;
+        if (paren) out += '(';
+        stack.push_back({&kid, 0, paren});  // (top is not used after this)
     }
     return out;
 }
 
-ExprPrinter::Piece ExprPrinter::make(TermId id) {
+void ExprPrinter::put(Piece& p, std::string text) {
+    if (text.empty()) return;
+    if (!p.parts.empty() && p.parts.back().kid == kNoTerm) {
+        p.parts.back().text += text;
+        return;
+    }
+    p.parts.push_back({kNoTerm, 0, std::move(text)});
+}
+
+void ExprPrinter::put_operand(Piece& p, TermId id, int min_prec) const {
+    if (const std::string* n = name_of_(id)) return put(p, *n);
+    p.parts.push_back({id, min_prec, {}});
+}
+
+void ExprPrinter::put_args(Piece& p, TermId id, size_t from) const {
+    auto kids = m_.kids(id);
+    for (size_t i = from; i < kids.size(); ++i) {
+        if (i > from) put(p, ", ");
+        put_operand(p, kids[i], kTernary);
+    }
+}
+
+char ExprPrinter::first_of_operand(TermId id, int min_prec) const {
+    if (const std::string* n = name_of_(id)) return n->empty() ? 0 : (*n)[0];
+    const Piece& k = pieces_[id];
+    return k.prec < min_prec ? '(' : k.first;
+}
+
+ExprPrinter::Piece ExprPrinter::make(TermId id) const {
     const Term& t = m_.term(id);
     auto kids = m_.kids(id);
+    Piece p;
+    p.prec = kPrimary;
+    auto text = [](std::string s, int prec) {
+        Piece q;
+        q.prec = prec;
+        put(q, std::move(s));
+        return q;
+    };
     switch (t.op) {
         case Op::Const: {
-            if (t.type == Type::String) return {osl_string(m_.const_str(id)), kPrimary};
-            if (t.type == Type::Int) return {osl_int(t.ival), t.ival < 0 ? kUnary : kPrimary};
+            if (t.type == Type::String) return text(osl_string(m_.const_str(id)), kPrimary);
+            if (t.type == Type::Int) return text(osl_int(t.ival), t.ival < 0 ? kUnary : kPrimary);
             if (is_triple(t.type)) {
                 std::string ty = osl_type(t.type);
-                if (t.f[0] == t.f[1] && t.f[1] == t.f[2])
-                    return {ty + "(" + osl_float(t.f[0]) + ")", kPrimary};
-                return {fmt::format("{}({}, {}, {})", ty, osl_float(t.f[0]), osl_float(t.f[1]),
-                                    osl_float(t.f[2])),
-                        kPrimary};
+                if (t.f[0] == t.f[1] && t.f[1] == t.f[2]) return text(ty + "(" + osl_float(t.f[0]) + ")", kPrimary);
+                return text(fmt::format("{}({}, {}, {})", ty, osl_float(t.f[0]), osl_float(t.f[1]), osl_float(t.f[2])),
+                            kPrimary);
             }
             std::string s = osl_float(t.f[0]);
-            return {s, s[0] == '-' ? kUnary : kPrimary};
+            int prec = s[0] == '-' ? kUnary : kPrimary;
+            return text(std::move(s), prec);
         }
-        case Op::Global: return {std::string(global_name(t.global())), kPrimary};
+        case Op::Global: return text(std::string(global_name(t.global())), kPrimary);
         case Op::Param: {
             auto i = static_cast<size_t>(t.ival);
-            return {i < m_.params.size() ? m_.params[i].name : fmt::format("param{}", i), kPrimary};
+            return text(i < m_.params.size() ? m_.params[i].name : fmt::format("param{}", i), kPrimary);
         }
         case Op::Call: break;
         case Op::Closure: {
             const ClosureDecl& d = m_.closure_decl(static_cast<uint32_t>(t.ival));
-            std::string out = d.name + "(";
+            put(p, d.name + "(");
+            bool first = true;
             size_t np = std::min(d.params.size(), kids.size());
-            for (size_t i = 0; i < np; ++i) out += (i ? ", " : "") + operand(kids[i], kTernary);
+            for (size_t i = 0; i < np; ++i) {
+                if (!first) put(p, ", ");
+                first = false;
+                put_operand(p, kids[i], kTernary);
+            }
             for (size_t i = np; i < kids.size(); ++i) {
                 size_t k = i - d.params.size();
                 if (k < d.keywords.size() && is_default_keyword(m_, d.keywords[k], kids[i])) continue;
                 std::string kw = k < d.keywords.size() ? d.keywords[k].name : fmt::format("arg{}", i);
-                out += (out.back() == '(' ? "" : ", ") + osl_string(kw) + ", " + operand(kids[i], kTernary);
+                put(p, (first ? "" : ", ") + osl_string(kw) + ", ");
+                first = false;
+                put_operand(p, kids[i], kTernary);
             }
-            return {out + ")", kPrimary};
+            put(p, ")");
+            return p;
         }
         case Op::Scale: {
             // A constant grey weight reads better (and lowers the same) as a float.
             TermId w = kids[0];
-            std::string ws;
             const Term& wt = m_.term(w);
             if (wt.op == Op::Const && is_triple(wt.type) && wt.f[0] == wt.f[1] && wt.f[1] == wt.f[2] &&
                 !name_of_(w)) {
-                ws = osl_float(wt.f[0]);
-                if (ws[0] == '-') ws = "(" + ws + ")";
+                std::string ws = osl_float(wt.f[0]);
+                put(p, ws[0] == '-' ? "(" + ws + ")" : ws);
             } else {
-                ws = operand(w, kMul);
+                put_operand(p, w, kMul);
             }
-            return {ws + " * " + operand(kids[1], kMul + 1), kMul};
+            put(p, " * ");
+            put_operand(p, kids[1], kMul + 1);
+            p.prec = kMul;
+            return p;
         }
         case Op::Sum: {
-            if (kids.empty()) return {"0", kPrimary};
-            std::string out;
-            for (size_t i = 0; i < kids.size(); ++i)
-                out += (i ? " + " : "") + operand(kids[i], i == 0 ? kAdd : kAdd + 1);
-            return {out, kids.size() == 1 ? pieces_[kids[0]].prec : kAdd};
+            if (kids.empty()) return text("0", kPrimary);
+            for (size_t i = 0; i < kids.size(); ++i) {
+                if (i) put(p, " + ");
+                put_operand(p, kids[i], i == 0 ? kAdd : kAdd + 1);
+            }
+            p.prec = kids.size() == 1 ? pieces_[kids[0]].prec : kAdd;
+            return p;
         }
-        case Op::Layer: return {"layer(" + args(id) + ")", kPrimary};
+        case Op::Layer:
+            put(p, "layer(");
+            put_args(p, id);
+            put(p, ")");
+            return p;
     }
 
     Fn fn = t.fn();
-    if (const BinOp* b = binary_op(fn))
-        return {operand(kids[0], b->prec) + " " + b->spelling + " " + operand(kids[1], b->prec + 1),
-                b->prec};
+    if (const BinOp* b = binary_op(fn)) {
+        put_operand(p, kids[0], b->prec);
+        put(p, std::string(" ") + b->spelling + " ");
+        put_operand(p, kids[1], b->prec + 1);
+        p.prec = b->prec;
+        return p;
+    }
     switch (fn) {
         case Fn::Neg:
         case Fn::Not:
         case Fn::BitNot: {
-            const char* op = fn == Fn::Neg ? "-" : fn == Fn::Not ? "!" : "~";
-            std::string x = operand(kids[0], kUnary);
-            if (x[0] == '-' || x[0] == '+') x = "(" + x + ")";  // never `--x`
-            return {op + x, kUnary};
+            put(p, fn == Fn::Neg ? "-" : fn == Fn::Not ? "!" : "~");
+            char c = first_of_operand(kids[0], kUnary);
+            bool wrap = c == '-' || c == '+';  // never `--x`
+            if (wrap) put(p, "(");
+            put_operand(p, kids[0], kUnary);
+            if (wrap) put(p, ")");
+            p.prec = kUnary;
+            return p;
         }
         case Fn::Select:
-            return {operand(kids[0], kTernary + 1) + " ? " + operand(kids[1], kTernary + 1) + " : " +
-                        operand(kids[2], kTernary),
-                    kTernary};
+            put_operand(p, kids[0], kTernary + 1);
+            put(p, " ? ");
+            put_operand(p, kids[1], kTernary + 1);
+            put(p, " : ");
+            put_operand(p, kids[2], kTernary);
+            p.prec = kTernary;
+            return p;
         case Fn::MakeTriple:
-        case Fn::Cast: return {osl_type(t.type) + "(" + args(id) + ")", kPrimary};
-        case Fn::MakeMatrix: return {"matrix(" + args(id) + ")", kPrimary};
+        case Fn::Cast:
+        case Fn::MakeMatrix:
         case Fn::MakeArray: {
-            std::string s(1, '{');  // (not "{" + ...: g++ 12 warns falsely on that)
-            s += args(id);
-            s += '}';
-            return {s, kPrimary};
+            bool array = fn == Fn::MakeArray;
+            put(p, array ? "{" : fn == Fn::MakeMatrix ? "matrix(" : osl_type(t.type) + "(");
+            put_args(p, id);
+            put(p, array ? "}" : ")");
+            return p;
         }
         case Fn::Comp: {
-            std::string x = operand(kids[0], kPostfix);
+            put_operand(p, kids[0], kPostfix);
+            put(p, "[");
             const Term& i = m_.term(kids[1]);
-            std::string idx = i.op == Op::Const && i.type == Type::Int ? osl_int(i.ival)
-                                                                       : operand(kids[1], kTernary);
-            return {x + "[" + idx + "]", kPostfix};
+            if (i.op == Op::Const && i.type == Type::Int) put(p, osl_int(i.ival));
+            else put_operand(p, kids[1], kTernary);
+            put(p, "]");
+            p.prec = kPostfix;
+            return p;
         }
-        default: return {std::string(builtin_info(fn).name) + "(" + args(id) + ")", kPrimary};
+        default:
+            put(p, std::string(builtin_info(fn).name) + "(");
+            put_args(p, id);
+            put(p, ")");
+            return p;
     }
 }
 

@@ -29,16 +29,26 @@ public:
     static bool is_default_keyword(const Material& m, const ClosureParam& kw, TermId value);
 
 private:
-    struct Piece {
+    // A term's expression as literal text and references to its unnamed operands, so
+    // that a deep expression takes linear memory; render() writes it out iteratively.
+    struct Part {
+        TermId kid = kNoTerm;  // kNoTerm: `text` is literal
+        int min_prec = 0;      // the operand is parenthesised if its precedence is lower
         std::string text;
+    };
+    struct Piece {
+        std::vector<Part> parts;
         int prec = 0;
+        char first = 0;  // the first character of the rendered text
         bool done = false;
     };
     void build(TermId root);
-    Piece make(TermId id);
-    const Piece& piece(TermId id) const { return pieces_[id]; }
-    std::string operand(TermId id, int min_prec) const;  // parenthesised if prec < min_prec
-    std::string args(TermId id, size_t from = 0) const;
+    Piece make(TermId id) const;
+    std::string render(TermId id) const;
+    static void put(Piece& p, std::string text);
+    void put_operand(Piece& p, TermId id, int min_prec) const;  // its name, or a reference
+    void put_args(Piece& p, TermId id, size_t from = 0) const;  // ", "-separated operands
+    char first_of_operand(TermId id, int min_prec) const;
 
     const Material& m_;
     Namer name_of_;

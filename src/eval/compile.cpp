@@ -5,7 +5,9 @@
 // each term is computed once. Triples are split into three scalar lanes; a float
 // promoted to a triple, a triple's component or a triple built from floats is just
 // register aliasing and costs nothing. Constants become preloaded registers. A
-// final pass reuses the registers of dead values, so the scratch stays small.
+// peephole pass fuses a multiply feeding only an add into one MulAdd (one pass over
+// the lanes instead of two; the same two roundings). A final pass reuses the
+// registers of dead values, so the scratch stays small.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -15,7 +17,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "eval/kernels.h"
+#include "algebra/scalar_kernels.h"
 #include "eval/program.h"
 
 namespace cl::eval {
@@ -61,6 +63,7 @@ public:
                 code_.push_back(in);
             }
         }
+        fuse_mul_add();
         allocate();
     }
 
@@ -256,7 +259,7 @@ private:
             case Fn::Gt:
             case Fn::Ge: {
                 if (!any_triple()) return lanewise(code, a, 1);
-                Val c = lanewise(code, a, 3);  // all components must compare true
+                Val c = lanewise(code, a, 3);  // all components must compare true (k::all3)
                 uint32_t r = scalar_op(uint16_t(Fn::And), {c.r[0], c.r[1]});
                 return scalar_val(scalar_op(uint16_t(Fn::And), {r, c.r[2]}));
             }
@@ -550,6 +553,45 @@ private:
         return out;
     }
 
+    // ---- fusion ----------------------------------------------------------------------
+    // Add(Mul(a, b), c) -> MulAdd(a, b, c) when the product has no other use. Float
+    // addition commutes exactly, so Add(c, Mul(a, b)) fuses too. Registers are still
+    // virtual and written once, so a use count decides.
+    void fuse_mul_add() {
+        std::vector<uint32_t> uses(vregs_.size(), 0);
+        std::vector<int64_t> producer(vregs_.size(), -1);
+        for (size_t k = 0; k < code_.size(); ++k) {
+            for (uint32_t s : code_[k].s) ++uses[s];
+            for (uint32_t d : code_[k].d)
+                if (d != 0) producer[d] = int64_t(k);
+        }
+        auto is_op = [](const Instr& in, Fn fn) { return in.op == uint16_t(fn) && in.nargs == 2; };
+        std::vector<uint8_t> dead(code_.size(), 0);
+        bool any = false;
+        for (Instr& add : code_) {
+            if (!is_op(add, Fn::Add)) continue;
+            for (int j = 0; j < 2; ++j) {
+                const uint32_t x = add.s[j];
+                if (vregs_[x].kind != VKind::Temp || uses[x] != 1 || producer[x] < 0) continue;
+                Instr& mul = code_[size_t(producer[x])];
+                if (!is_op(mul, Fn::Mul) || dead[size_t(producer[x])]) continue;
+                const uint32_t c = add.s[1 - j];
+                add.op = uint16_t(Opc::MulAdd);
+                add.nargs = 3;
+                add.s[0] = mul.s[0], add.s[1] = mul.s[1], add.s[2] = c;
+                dead[size_t(producer[x])] = 1;
+                any = true;
+                break;
+            }
+        }
+        if (!any) return;
+        std::vector<Instr> kept;
+        kept.reserve(code_.size());
+        for (size_t k = 0; k < code_.size(); ++k)
+            if (!dead[k]) kept.push_back(code_[k]);
+        code_ = std::move(kept);
+    }
+
     // ---- register allocation -----------------------------------------------------
     // Linear scan over the instruction list: a temp's register is free after its
     // last use. Destinations are allocated before sources are released, so an
@@ -570,15 +612,20 @@ private:
             }
             return ntemp++;
         };
+        std::vector<uint8_t> own(nv, 0);  // texture results: a register of their own, never released
         for (size_t k = 0; k < code_.size(); ++k) {
             Instr& in = code_[k];
+            const bool texture = in.op == uint16_t(Opc::Texture);
             for (uint32_t& d : in.d)
-                if (d != 0 && vregs_[d].kind == VKind::Temp && phys[d] == UINT32_MAX) phys[d] = alloc();
+                if (d != 0 && vregs_[d].kind == VKind::Temp && phys[d] == UINT32_MAX) {
+                    phys[d] = texture ? ntemp++ : alloc();
+                    own[d] = texture;
+                }
             std::vector<uint32_t> release;
             for (uint32_t s : srcs(in))
-                if (vregs_[s].kind == VKind::Temp && last[s] == int64_t(k)) release.push_back(s);
+                if (vregs_[s].kind == VKind::Temp && !own[s] && last[s] == int64_t(k)) release.push_back(s);
             for (uint32_t d : in.d)  // dead results
-                if (d != 0 && vregs_[d].kind == VKind::Temp && last[d] < int64_t(k)) release.push_back(d);
+                if (d != 0 && vregs_[d].kind == VKind::Temp && !own[d] && last[d] < int64_t(k)) release.push_back(d);
             std::sort(release.begin(), release.end());
             release.erase(std::unique(release.begin(), release.end()), release.end());
             for (uint32_t r : release) free_list.push_back(phys[r]);

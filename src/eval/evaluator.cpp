@@ -1,17 +1,25 @@
 // Evaluator::run: executes a compiled Program over batches of kBatch lanes.
 //
 // Each instruction is one plain loop over the lanes of its registers. The scalar
-// kernels are inline (kernels.h), so arithmetic, comparisons, select, min/max,
+// kernels are inline (algebra/scalar_kernels.h), so arithmetic, comparisons, select, min/max,
 // clamp, mix, floor and friends vectorise at -O2/-O3; transcendental functions call
-// libm per lane. Registers never alias within an instruction (see compile.cpp), so
-// the loops take __restrict pointers.
+// libm per lane. A destination never aliases a source within an instruction (see
+// compile.cpp), so the loops take __restrict pointers; sources may share memory (a
+// grey texture's three channels), which restrict allows for read-only data.
+// Batches of kBatch lanes keep every register of a program in L1/L2; the register
+// table and scratch are allocated once per Evaluator and program, never per batch.
+// GCC will not if-convert, so not vectorise, a loop whose arms compute (x / y,
+// sqrt) under -ftrapping-math. Nothing here reads floating-point exception flags and
+// the option changes no value, so it is off for this file (before the includes, so
+// that the kernels inlined here carry the same options).
+#pragma GCC optimize("no-trapping-math")
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cfloat>
 #include <stdexcept>
 
-#include "eval/kernels.h"
+#include "algebra/scalar_kernels.h"
 #include "eval/program.h"
 
 namespace cl::eval {
@@ -137,13 +145,70 @@ inline void store3(float* const* R, const uint32_t* d, size_t i, k::V3 v) {
 
 }  // namespace
 
+namespace {
+
+// Where a texture instruction's direct path reads, resolved once per thread and
+// program (the cache's lookup of the resident planes takes a lock).
+struct DirectTexture {
+    bool resolved = false;
+    TextureCache::Planes planes;  // channels == 0: never direct
+    size_t lanes = 0;             // served since the last report to the cache
+};
+
+// The resident planes a texture op may read directly, or none. The direct path must
+// return what OIIO would (texture.h): colour conversion applies to the first three
+// channels of a colour lookup, so a converted lookup of a grey, two-channel or
+// offset (firstchannel) file is left to OIIO.
+TextureCache::Planes direct_planes(const TextureOpDesc& td) {
+    const TextureInfo& info = td.cache->info(td.id);
+    const ColorTransform* cc = td.channels >= 3 ? td.color.get() : nullptr;
+    if (!info.found || info.channels > 4 || !TextureCache::direct_allowed(td.opt, td.has_derivs)) return {};
+    if (cc && (info.channels < 3 || td.opt.firstchannel != 0)) return {};
+    return td.cache->level0(td.id, cc);
+}
+
+}  // namespace
+
 struct Evaluator::Scratch {
     std::vector<float> temps, consts;
     std::vector<float> zeros = std::vector<float>(kBatch, 0.0f), ones = std::vector<float>(kBatch, 1.0f);
     std::vector<float> time = std::vector<float>(kBatch, 0.0f);
     std::vector<float*> R;
+    std::vector<DirectTexture> direct;  // per texture op
     uint64_t serial = 0;
 };
+
+namespace {
+
+// The direct path of a texture op (texture.h): when every lane is a texel centre of
+// one row, the op's registers point at the resident texels instead of receiving a
+// copy. They are registers of their own (compile.cpp), so nothing writes through
+// them; when OIIO serves the batch instead, they point back at their scratch.
+bool texture_direct(const TextureOpDesc& td, DirectTexture& dt, const Instr& ins, size_t n, float** R, float* temps) {
+    if (!dt.resolved) dt.planes = direct_planes(td), dt.resolved = true;
+    const TextureCache::Planes& pl = dt.planes;
+    int x0 = 0, y = 0;
+    if (pl.channels == 0 || !TextureCache::texel_exact(R[ins.s[0]], R[ins.s[1]], n, pl.width, pl.height, x0, y)) {
+        for (int c = 0; c < td.channels; ++c) R[ins.d[c]] = temps + size_t(ins.d[c]) * kBatch;
+        return false;
+    }
+    const size_t off = size_t(y) * size_t(pl.width) + size_t(x0);
+    for (int c = 0; c < td.channels; ++c) {
+        int src = td.opt.firstchannel + c;
+        if (pl.channels == 1 && td.opt.firstchannel == 0) src = 0;  // grey replicated, as OIIO's gray_to_rgb
+        float* own = temps + size_t(ins.d[c]) * kBatch;
+        if (src < pl.channels) {
+            R[ins.d[c]] = const_cast<float*>(pl.plane[src] + off);
+        } else {
+            std::fill_n(own, n, td.opt.fill);
+            R[ins.d[c]] = own;
+        }
+    }
+    dt.lanes += n;
+    return true;
+}
+
+}  // namespace
 
 Evaluator::Evaluator() : s_(std::make_unique<Scratch>()) {}
 Evaluator::~Evaluator() = default;
@@ -161,6 +226,7 @@ void Evaluator::run(const Program& prog, const Inputs& in, std::span<float* cons
         s.R.assign(ibase + kInCount, nullptr);
         for (uint32_t r = 0; r < p.temps; ++r) s.R[r] = s.temps.data() + size_t(r) * kBatch;
         for (uint32_t c = 0; c < nconst; ++c) s.R[p.temps + c] = s.consts.data() + size_t(c) * kBatch;
+        s.direct.assign(p.texture_ops.size(), DirectTexture{});
         s.serial = p.serial;
     }
     std::fill(s.time.begin(), s.time.end(), in.time);
@@ -207,9 +273,9 @@ void Evaluator::run(const Program& prog, const Inputs& in, std::span<float* cons
                 case Opc::TriNe: {
                     const bool want = static_cast<Opc>(ins.op) == Opc::TriEq;
                     for (size_t i = 0; i < n; ++i) {
-                        bool e = R[ins.s[0]][i] == R[ins.s[3]][i] && R[ins.s[1]][i] == R[ins.s[4]][i] &&
-                                 R[ins.s[2]][i] == R[ins.s[5]][i];
-                        R[ins.d[0]][i] = e == want ? 1.0f : 0.0f;
+                        float e = k::all3(k::eq(R[ins.s[0]][i], R[ins.s[3]][i]), k::eq(R[ins.s[1]][i], R[ins.s[4]][i]),
+                                          k::eq(R[ins.s[2]][i], R[ins.s[5]][i]));
+                        R[ins.d[0]][i] = want ? e : k::not_(e);
                     }
                     break;
                 }
@@ -284,6 +350,9 @@ void Evaluator::run(const Program& prog, const Inputs& in, std::span<float* cons
                 case Opc::Texture:
                 case Opc::Environment: {
                     const TextureOpDesc& td = p.texture_ops[ins.aux];
+                    if (static_cast<Opc>(ins.op) == Opc::Texture &&
+                        texture_direct(td, s.direct[ins.aux], ins, n, s.R.data(), s.temps.data()))
+                        break;
                     float* o[3] = {R[ins.d[0]], R[ins.d[1]], R[ins.d[2]]};
                     bool ok;
                     if (static_cast<Opc>(ins.op) == Opc::Texture) {
@@ -297,6 +366,10 @@ void Evaluator::run(const Program& prog, const Inputs& in, std::span<float* cons
                     if (!ok) throw std::runtime_error(p.texture_where[ins.aux] + ": error: " + err);
                     break;
                 }
+                case Opc::MulAdd:
+                    map3(R[ins.d[0]], R[ins.s[0]], R[ins.s[1]], R[ins.s[2]], n,
+                         [](float a, float b, float c) { return k::add(k::mul(a, b), c); });
+                    break;
                 case Opc::Store: {
                     const size_t root = ins.aux / 3, ch = ins.aux % 3;
                     Ptr d = out[root][ch] + off;
@@ -323,6 +396,8 @@ void Evaluator::run(const Program& prog, const Inputs& in, std::span<float* cons
             }
         }
     }
+    for (size_t i = 0; i < s.direct.size(); ++i)
+        if (s.direct[i].lanes) p.texture_ops[i].cache->add_direct(s.direct[i].lanes), s.direct[i].lanes = 0;
 }
 
 std::string Program::Impl::describe() const {

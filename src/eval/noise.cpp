@@ -1,3 +1,8 @@
+// GCC will not if-convert (so not vectorise) a loop whose float->int conversions
+// it must not speculate under -ftrapping-math. Nothing here reads floating-point
+// exception flags, and the option changes no value, so it is off for this file.
+// (Before the includes: the functions inlined here must carry the same options.)
+#pragma GCC optimize("no-trapping-math")
 #include "eval/noise.h"
 
 #include <algorithm>
@@ -60,11 +65,15 @@ inline uint32_t fbits(float f) {
     return u;
 }
 
-// floor to int, safe for any float (huge values saturate, NaN gives 0).
+// floor to int, safe for any float (huge values saturate, NaN gives 0). Written
+// with a truncating conversion rather than std::floor, which is a library call
+// without SSE4.1 and would keep the batched loops below from vectorising.
 inline int ifloor(float x) {
-    x = std::clamp(x, -1073741824.0f, 1073741824.0f);
-    if (!(x == x)) x = 0.0f;
-    return static_cast<int>(std::floor(x));
+    // std::max(lo, NaN) is lo; the select then maps NaN to 0.
+    const float c = std::min(1073741824.0f, std::max(-1073741824.0f, x));
+    const float y = x == x ? c : 0.0f;
+    const int i = static_cast<int>(y);
+    return i - (y < static_cast<float>(i) ? 1 : 0);
 }
 inline int wrapi(int i, int p) {
     int r = i % p;
@@ -76,14 +85,18 @@ inline float fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f)
 inline float lerp(float t, float a, float b) { return a + t * (b - a); }
 
 // ---- Perlin's improved noise: gradients ------------------------------------------
+// The products are formed before the sign is chosen ((-a) * b == -(a * b) exactly),
+// so the selects pick between computed values: GCC if-converts and vectorises that,
+// but will not speculate a multiply that sits inside one arm of a select.
 inline float grad1(uint32_t h, float x) {
-    float g = float(1 + (h & 7));
-    return (h & 8) ? -g * x : g * x;
+    float gx = float(1 + (h & 7)) * x;
+    return (h & 8) ? -gx : gx;
 }
 inline float grad2(uint32_t h, float x, float y) {
     h &= 7;
     float u = h < 4 ? x : y, v = h < 4 ? y : x;
-    return ((h & 1) ? -u : u) + ((h & 2) ? -2.0f * v : 2.0f * v);
+    float v2 = 2.0f * v;
+    return ((h & 1) ? -u : u) + ((h & 2) ? -v2 : v2);
 }
 inline float grad3(uint32_t h, float x, float y, float z) {
     h &= 15;  // the 12 cube edges, 4 repeated (Perlin 2002)
@@ -116,60 +129,84 @@ inline Lattice lattice(float x, bool periodic, float period) {
 // values OSL uses for the same gradient sets).
 constexpr float kPerlinScale[5] = {0.0f, 0.2500f, 0.6616f, 0.9820f, 0.8344f};
 
-float perlin(int dims, const float* p, const float* per, bool periodic, uint32_t s) {
+// One dimension count at a time, so that a loop over lanes (noise_batch) has no
+// dispatch inside and vectorises; perlin() below is the same code for one point.
+template <int D>
+[[gnu::always_inline]] inline float perlin_d(const float* p, const float* per, bool periodic, uint32_t s) {
     float r = 0.0f;
-    switch (dims) {
-        case 1: {
-            Lattice x = lattice(p[0], periodic, per ? per[0] : 1.0f);
-            r = lerp(fade(x.f), grad1(hash1(x.i0, s), x.f), grad1(hash1(x.i1, s), x.f - 1.0f));
-            break;
+    if constexpr (D == 1) {
+        Lattice x = lattice(p[0], periodic, per ? per[0] : 1.0f);
+        r = lerp(fade(x.f), grad1(hash1(x.i0, s), x.f), grad1(hash1(x.i1, s), x.f - 1.0f));
+    } else if constexpr (D == 2) {
+        Lattice x = lattice(p[0], periodic, per ? per[0] : 1.0f);
+        Lattice y = lattice(p[1], periodic, per ? per[1] : 1.0f);
+        float u = fade(x.f), v = fade(y.f);
+        float n00 = grad2(hash2(x.i0, y.i0, s), x.f, y.f);
+        float n10 = grad2(hash2(x.i1, y.i0, s), x.f - 1, y.f);
+        float n01 = grad2(hash2(x.i0, y.i1, s), x.f, y.f - 1);
+        float n11 = grad2(hash2(x.i1, y.i1, s), x.f - 1, y.f - 1);
+        r = lerp(v, lerp(u, n00, n10), lerp(u, n01, n11));
+    } else if constexpr (D == 3) {
+        Lattice x = lattice(p[0], periodic, per ? per[0] : 1.0f);
+        Lattice y = lattice(p[1], periodic, per ? per[1] : 1.0f);
+        Lattice z = lattice(p[2], periodic, per ? per[2] : 1.0f);
+        float u = fade(x.f), v = fade(y.f), w = fade(z.f);
+        auto g = [&](int i, int j, int k) {
+            return grad3(hash3(i ? x.i1 : x.i0, j ? y.i1 : y.i0, k ? z.i1 : z.i0, s), x.f - float(i), y.f - float(j),
+                         z.f - float(k));
+        };
+        r = lerp(w, lerp(v, lerp(u, g(0, 0, 0), g(1, 0, 0)), lerp(u, g(0, 1, 0), g(1, 1, 0))),
+                 lerp(v, lerp(u, g(0, 0, 1), g(1, 0, 1)), lerp(u, g(0, 1, 1), g(1, 1, 1))));
+    } else {
+        Lattice x = lattice(p[0], periodic, per ? per[0] : 1.0f);
+        Lattice y = lattice(p[1], periodic, per ? per[1] : 1.0f);
+        Lattice z = lattice(p[2], periodic, per ? per[2] : 1.0f);
+        Lattice t = lattice(p[3], periodic, per ? per[3] : 1.0f);
+        float f[4] = {fade(x.f), fade(y.f), fade(z.f), fade(t.f)};
+        float c[16];
+        for (int m = 0; m < 16; ++m) {
+            int i = m & 1, j = (m >> 1) & 1, k = (m >> 2) & 1, l = m >> 3;
+            c[m] = grad4(hash4(i ? x.i1 : x.i0, j ? y.i1 : y.i0, k ? z.i1 : z.i0, l ? t.i1 : t.i0, s),
+                         x.f - i, y.f - j, z.f - k, t.f - l);
         }
-        case 2: {
-            Lattice x = lattice(p[0], periodic, per ? per[0] : 1.0f);
-            Lattice y = lattice(p[1], periodic, per ? per[1] : 1.0f);
-            float u = fade(x.f), v = fade(y.f);
-            float n00 = grad2(hash2(x.i0, y.i0, s), x.f, y.f);
-            float n10 = grad2(hash2(x.i1, y.i0, s), x.f - 1, y.f);
-            float n01 = grad2(hash2(x.i0, y.i1, s), x.f, y.f - 1);
-            float n11 = grad2(hash2(x.i1, y.i1, s), x.f - 1, y.f - 1);
-            r = lerp(v, lerp(u, n00, n10), lerp(u, n01, n11));
-            break;
-        }
-        case 3: {
-            Lattice x = lattice(p[0], periodic, per ? per[0] : 1.0f);
-            Lattice y = lattice(p[1], periodic, per ? per[1] : 1.0f);
-            Lattice z = lattice(p[2], periodic, per ? per[2] : 1.0f);
-            float u = fade(x.f), v = fade(y.f), w = fade(z.f);
-            float c[2][2][2];
-            for (int k = 0; k < 2; ++k)
-                for (int j = 0; j < 2; ++j)
-                    for (int i = 0; i < 2; ++i)
-                        c[k][j][i] = grad3(hash3(i ? x.i1 : x.i0, j ? y.i1 : y.i0, k ? z.i1 : z.i0, s),
-                                           x.f - i, y.f - j, z.f - k);
-            r = lerp(w, lerp(v, lerp(u, c[0][0][0], c[0][0][1]), lerp(u, c[0][1][0], c[0][1][1])),
-                     lerp(v, lerp(u, c[1][0][0], c[1][0][1]), lerp(u, c[1][1][0], c[1][1][1])));
-            break;
-        }
-        default: {
-            Lattice x = lattice(p[0], periodic, per ? per[0] : 1.0f);
-            Lattice y = lattice(p[1], periodic, per ? per[1] : 1.0f);
-            Lattice z = lattice(p[2], periodic, per ? per[2] : 1.0f);
-            Lattice t = lattice(p[3], periodic, per ? per[3] : 1.0f);
-            float f[4] = {fade(x.f), fade(y.f), fade(z.f), fade(t.f)};
-            float c[16];
-            for (int m = 0; m < 16; ++m) {
-                int i = m & 1, j = (m >> 1) & 1, k = (m >> 2) & 1, l = m >> 3;
-                c[m] = grad4(hash4(i ? x.i1 : x.i0, j ? y.i1 : y.i0, k ? z.i1 : z.i0, l ? t.i1 : t.i0, s),
-                             x.f - i, y.f - j, z.f - k, t.f - l);
-            }
-            // Reduce one axis at a time.
-            for (int axis = 0, len = 16; axis < 4; ++axis, len /= 2)
-                for (int m = 0; m < len / 2; ++m) c[m] = lerp(f[axis], c[2 * m], c[2 * m + 1]);
-            r = c[0];
-            break;
-        }
+        // Reduce one axis at a time.
+        for (int axis = 0, len = 16; axis < 4; ++axis, len /= 2)
+            for (int m = 0; m < len / 2; ++m) c[m] = lerp(f[axis], c[2 * m], c[2 * m + 1]);
+        r = c[0];
     }
-    return std::clamp(r * kPerlinScale[dims], -1.0f, 1.0f);
+    return std::min(std::max(r * kPerlinScale[D], -1.0f), 1.0f);
+}
+
+float perlin(int dims, const float* p, const float* per, bool periodic, uint32_t s) {
+    switch (dims) {
+        case 1: return perlin_d<1>(p, per, periodic, s);
+        case 2: return perlin_d<2>(p, per, periodic, s);
+        case 3: return perlin_d<3>(p, per, periodic, s);
+        default: return perlin_d<4>(p, per, periodic, s);
+    }
+}
+
+// Non-periodic perlin over lanes: the loop body is perlin_d<D> inlined, branch-free
+// (selects), so GCC vectorises it. uperlin maps the result as noise1 does.
+// (The range is a template parameter: a select between a computed and a plain value
+// inside the loop is a branch GCC will not if-convert under -ftrapping-math.)
+template <int D, bool Unsigned>
+void perlin_lanes(size_t n, const float* const p[4], uint32_t seed, float* __restrict out) {
+    const float* __restrict p0 = p[0];
+    const float* __restrict p1 = p[D > 1 ? 1 : 0];
+    const float* __restrict p2 = p[D > 2 ? 2 : 0];
+    for (size_t i = 0; i < n; ++i) {
+        const float q[3] = {p0[i], p1[i], p2[i]};
+        const float r = perlin_d<D>(q, nullptr, false, seed);
+        if constexpr (Unsigned) out[i] = 0.5f * (r + 1.0f);
+        else out[i] = r;
+    }
+}
+
+template <int D>
+void perlin_lanes(size_t n, const float* const p[4], uint32_t seed, bool unsigned_range, float* out) {
+    if (unsigned_range) perlin_lanes<D, true>(n, p, seed, out);
+    else perlin_lanes<D, false>(n, p, seed, out);
 }
 
 // ---- simplex noise (Gustavson, "Simplex noise demystified", 2005) ------------------
@@ -326,6 +363,16 @@ float noise1(NoiseKind k, int dims, const float* p, const float* period, bool pe
 void noise_batch(NoiseKind k, int dims, bool periodic, int channels, size_t n, const float* const p[4],
                  const float* const period[4], float* const out[3]) {
     dims = std::clamp(dims, 1, 4);
+    if ((k == NoiseKind::Perlin || k == NoiseKind::UPerlin) && !periodic && dims <= 3) {
+        const bool u = k == NoiseKind::UPerlin;
+        for (int c = 0; c < channels; ++c) {
+            const uint32_t seed = static_cast<uint32_t>(c);
+            if (dims == 1) perlin_lanes<1>(n, p, seed, u, out[c]);
+            else if (dims == 2) perlin_lanes<2>(n, p, seed, u, out[c]);
+            else perlin_lanes<3>(n, p, seed, u, out[c]);
+        }
+        return;
+    }
     for (int c = 0; c < channels; ++c) {
         float* o = out[c];
         for (size_t i = 0; i < n; ++i) {

@@ -126,9 +126,10 @@ bool constant_texture(const Material& m, TermId call, const CompileOptions& opt,
     auto blackish = [](Wrap w) { return w == Wrap::Black || w == Wrap::Default; };
     if ((blackish(d.opt.swrap) || blackish(d.opt.twrap)) && !uv_coords) return false;
     // The resident level 0 (decoded once, shared with the evaluator's direct path).
-    const float* px = d.cache->level0(d.id, d.color.get());
-    if (!px) return false;
-    const int nc = info.channels;
+    // Converted as lookup() converts: the first three channels of a colour lookup.
+    const TextureCache::Planes pl = d.cache->level0(d.id, d.channels >= 3 ? d.color.get() : nullptr);
+    if (pl.channels == 0) return false;
+    const int nc = pl.channels;
     const size_t npix = size_t(info.width) * info.height;
     for (int c = 0; c < d.channels; ++c) {
         int src = d.opt.firstchannel + c;
@@ -137,12 +138,13 @@ bool constant_texture(const Material& m, TermId call, const CompileOptions& opt,
             value[c] = d.opt.fill;
             continue;
         }
-        float lo = px[src], hi = px[src];
+        const float* px = pl.plane[src];
+        float lo = px[0], hi = px[0];
         // Early exit for the usual, varying file: no mean can make this range pass.
-        const float bail = 2.0f * kConstantTextureEpsilon * std::max(1.0f, std::fabs(px[src])) + 1e-30f;
+        const float bail = 2.0f * kConstantTextureEpsilon * std::max(1.0f, std::fabs(px[0])) + 1e-30f;
         double sum = 0;
         for (size_t i = 0; i < npix; ++i) {
-            float x = px[i * nc + src];
+            float x = px[i];
             lo = std::min(lo, x), hi = std::max(hi, x);
             sum += x;
             if (hi - lo > bail && (i & 1023) == 0) return false;

@@ -34,10 +34,14 @@ enum class Opc : uint16_t {
     Texture,     // aux = index into texture_ops
     Environment, // aux = index into texture_ops
     Store,       // out[aux] channel imm = a, with NaN/Inf scrub
+    MulAdd,      // d = a * b + c: a Mul whose only use is an Add, fused (same rounding)
 };
 constexpr uint16_t kFnEnd = static_cast<uint16_t>(Fn::Count);
 
-// Register ids index Impl::slots. Each instruction names up to three destination
+// Register ids index the evaluator's register table. The destinations of a Texture
+// instruction are registers of their own (never shared with another value), so that
+// on the direct path the evaluator can point them at the resident texels instead of
+// copying (read-only: no other instruction writes them). Each instruction names up to three destination
 // lanes and twelve sources (four triples); unused ones are 0.
 struct Instr {
     uint16_t op;

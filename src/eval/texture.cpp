@@ -127,9 +127,8 @@ struct TextureCache::Impl {
         OIIO::TextureSystem::TextureHandle* handle = nullptr;
         std::mutex mu;
         bool resident_tried = false;
-        std::vector<float> level0;  // raw level-0 texels, interleaved
-        std::map<const ColorTransform*, std::vector<float>> converted;
-        std::vector<float> centres_x, centres_y;  // texel_center of every column and row
+        std::vector<float> raw;  // level-0 texels as stored, one plane per channel
+        std::map<const ColorTransform*, std::vector<float>> converted;  // planes converted by cc
     };
     std::shared_ptr<const ColorConfig> color;
     OIIO::TextureSystem* ts = nullptr;
@@ -138,30 +137,57 @@ struct TextureCache::Impl {
     std::unordered_map<std::string, int> by_path;
     std::atomic<size_t> direct{0}, filtered{0};
 
-    // The level-0 texels converted by cc, loaded on first use; null when the file
+    // The level-0 planes converted by cc, loaded on first use; null when the file
     // cannot be held (too large, or a window the direct path does not handle).
     const float* resident(Entry& e, const ColorTransform* cc) {
         std::lock_guard<std::mutex> lock(e.mu);
+        const size_t npix = size_t(e.info.width) * size_t(e.info.height);
+        const int nc = e.info.channels;
         if (!e.resident_tried) {
             e.resident_tried = true;
-            const size_t npix = size_t(e.info.width) * size_t(e.info.height);
             constexpr size_t kMaxResidentTexels = size_t(1) << 26;  // 64 Mtexels: 768 MB of float RGB at most
             if (e.info.full_window && npix > 0 && npix <= kMaxResidentTexels) {
+                // Scanline files are decoded a band of rows at a time and split into
+                // planes while the band is in cache (no full-size interleaved copy);
+                // tiled ones (MIP-mapped textures) are read whole.
                 auto in = OIIO::ImageInput::open(e.info.path);
-                if (in) {
-                    std::vector<float> buf(npix * size_t(e.info.channels));
-                    if (in->read_image(0, 0, 0, e.info.channels, OIIO::TypeDesc::FLOAT, buf.data())) e.level0.swap(buf);
-                    in->close();
+                const int w = e.info.width, h = e.info.height;
+                const int band_rows = in && in->spec().tile_width == 0 ? 128 : h;
+                std::vector<float> band(size_t(w) * size_t(band_rows) * size_t(nc)), planes(npix * size_t(nc));
+                bool ok = in != nullptr;
+                for (int y0 = 0; ok && y0 < h; y0 += band_rows) {
+                    const int y1 = std::min(h, y0 + band_rows);
+                    ok = band_rows == h ? in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, band.data())
+                                        : in->read_scanlines(0, 0, y0, y1, 0, 0, nc, OIIO::TypeDesc::FLOAT, band.data());
+                    const size_t m = size_t(y1 - y0) * size_t(w), first = size_t(y0) * size_t(w);
+                    for (int c = 0; ok && c < nc; ++c) {
+                        float* __restrict dst = planes.data() + size_t(c) * npix + first;
+                        const float* __restrict src = band.data() + c;
+                        for (size_t i = 0; i < m; ++i) dst[i] = src[i * size_t(nc)];
+                    }
                 }
+                if (ok) e.raw.swap(planes);
+                if (in) in->close();
             }
         }
-        if (e.level0.empty()) return nullptr;
-        if (!cc) return e.level0.data();
+        if (e.raw.empty()) return nullptr;
+        if (!cc || nc < 3) return e.raw.data();
         auto it = e.converted.find(cc);
         if (it == e.converted.end()) {
-            std::vector<float> c = e.level0;
-            if (e.info.channels >= 3) cc->apply(c.data(), size_t(e.info.width) * e.info.height, e.info.channels);
-            it = e.converted.emplace(cc, std::move(c)).first;
+            // ColorTransform works on interleaved pixels: convert in chunks.
+            std::vector<float> planes(e.raw.size());
+            constexpr size_t kChunk = 4096;
+            std::vector<float> tmp(kChunk * 3);
+            for (size_t i0 = 0; i0 < npix; i0 += kChunk) {
+                const size_t m = std::min(kChunk, npix - i0);
+                for (size_t i = 0; i < m; ++i)
+                    for (int c = 0; c < 3; ++c) tmp[i * 3 + c] = e.raw[size_t(c) * npix + i0 + i];
+                cc->apply(tmp.data(), m, 3);
+                for (size_t i = 0; i < m; ++i)
+                    for (int c = 0; c < 3; ++c) planes[size_t(c) * npix + i0 + i] = tmp[i * 3 + c];
+            }
+            std::copy(e.raw.begin() + std::ptrdiff_t(3 * npix), e.raw.end(), planes.begin() + std::ptrdiff_t(3 * npix));
+            it = e.converted.emplace(cc, std::move(planes)).first;
         }
         return it->second.data();
     }
@@ -205,8 +231,6 @@ int TextureCache::open(const std::string& path) {
             e.info.levels = levels;
             in->close();
             e.handle = impl_->ts->get_texture_handle(OIIO::ustring(path));
-            for (int x = 0; x < spec.width; ++x) e.centres_x.push_back(texel_center(x, spec.width));
-            for (int y = 0; y < spec.height; ++y) e.centres_y.push_back(texel_center(y, spec.height));
         }
     }
     int id = static_cast<int>(impl_->entries.size() - 1);
@@ -226,40 +250,33 @@ std::shared_ptr<const ColorTransform> TextureCache::color_transform(int id, cons
     return impl_->color->to_linear(space);
 }
 
-namespace {
-
-// x0 such that s[i] is the centre of texel x0 + i of a width-w row for every i, and
-// y such that t[i] is the centre of row y; false otherwise. cx and cy hold the
-// centres (texel_center) of the w columns and h rows.
-// Not inlined: inside lookup() GCC gives up vectorising the comparison loop.
-[[gnu::noinline]] bool texel_exact(const float* s, const float* t, size_t n, const std::vector<float>& cx,
-                 const std::vector<float>& cy, int& x0, int& y) {
-    const int w = static_cast<int>(cx.size()), h = static_cast<int>(cy.size());
-    if (n == 0 || !(s[0] >= 0.0f && s[0] < 1.0f && t[0] >= 0.0f && t[0] < 1.0f)) return false;
-    x0 = static_cast<int>(s[0] * float(w));
-    y = static_cast<int>(t[0] * float(h));
-    // Tolerate the rounding of s * w: test the neighbours of the guess.
-    auto fix = [](int& i, int size, const std::vector<float>& c, float want) {
-        for (int d : {0, -1, 1})
-            if (i + d >= 0 && i + d < size && c[size_t(i + d)] == want) {
-                i += d;
-                return true;
-            }
-        return false;
-    };
-    if (!fix(x0, w, cx, s[0]) || !fix(y, h, cy, t[0])) return false;
-    if (size_t(x0) + n > size_t(w)) return false;
-    // Bitwise comparison (the centres are positive, so bits equal iff values equal):
-    // integer compares vectorise, float ones with their NaN rules do not.
-    const uint32_t t0 = std::bit_cast<uint32_t>(t[0]);
-    const float* c = cx.data() + x0;
-    uint32_t bad = 0;
-    for (size_t i = 0; i < n; ++i)
-        bad |= (std::bit_cast<uint32_t>(s[i]) ^ std::bit_cast<uint32_t>(c[i])) | (std::bit_cast<uint32_t>(t[i]) ^ t0);
-    return bad == 0;
+bool TextureCache::direct_allowed(const TextureOptions& o, bool has_derivs) {
+    return !has_derivs && o.sblur == 0 && o.tblur == 0 && (o.interp == Interp::Linear || o.interp == Interp::Closest);
 }
 
-}  // namespace
+// OIIO maps s to texel space as s * width - 0.5 (texturesys st_to_texel, in float)
+// and weighs texels i and i + 1 by the fraction of that. When it is an integer for
+// every lane, bilinear (and closest) filtering returns texel i itself.
+// Not inlined: inside a larger function GCC gives up vectorising the check loop.
+[[gnu::noinline]] bool TextureCache::texel_exact(const float* s, const float* t, size_t n, int w, int h, int& x0,
+                                                 int& y) {
+    if (n == 0 || w <= 0 || h <= 0) return false;
+    const float fw = float(w), fh = float(h);
+    const float sx = s[0] * fw - 0.5f, ty = t[0] * fh - 0.5f;
+    if (!(sx >= 0.0f && ty >= 0.0f && sx < fw && ty < fh)) return false;
+    x0 = static_cast<int>(sx), y = static_cast<int>(ty);
+    if (float(x0) != sx || float(y) != ty || size_t(x0) + n > size_t(w)) return false;
+    // Bitwise comparison: integer compares vectorise, float ones with their NaN rules
+    // do not. Both sides are non-negative here, so equal bits mean equal values.
+    const uint32_t t0 = std::bit_cast<uint32_t>(t[0]);
+    // An int index: a size_t to float conversion does not vectorise (no SSE2 form).
+    const int m = static_cast<int>(n);
+    uint32_t bad = 0;
+    for (int i = 0; i < m; ++i)
+        bad |= (std::bit_cast<uint32_t>(s[i] * fw - 0.5f) ^ std::bit_cast<uint32_t>(float(x0 + i))) |
+               (std::bit_cast<uint32_t>(t[i]) ^ t0);
+    return bad == 0;
+}
 
 bool TextureCache::lookup(int id, const TextureOptions& o, const ColorTransform* cc, size_t n, const float* s,
                           const float* t, const float* const* derivs, int nch, float* const* out,
@@ -269,35 +286,6 @@ bool TextureCache::lookup(int id, const TextureOptions& o, const ColorTransform*
         for (int c = 0; c < nch; ++c)
             for (size_t i = 0; i < n; ++i) out[c][i] = o.missing[std::min(c, 3)];
         return true;
-    }
-    // Direct path: texel centres of level 0, no blur; bilinear there is the texel.
-    int x0 = 0, y = 0;
-    if (!derivs && o.sblur == 0 && o.tblur == 0 && o.interp != Interp::Cubic && o.interp != Interp::SmartCubic &&
-        texel_exact(s, t, n, e.centres_x, e.centres_y, x0, y)) {
-        if (const float* px = impl_->resident(e, cc)) {
-            const int fc = e.info.channels;
-            const float* row = px + (size_t(y) * size_t(e.info.width) + size_t(x0)) * size_t(fc);
-            if (fc == 3 && nch == 3 && o.firstchannel == 0) {
-                // The common RGB case in one pass.
-                float* __restrict r = out[0];
-                float* __restrict g = out[1];
-                float* __restrict b = out[2];
-                for (size_t i = 0; i < n; ++i) r[i] = row[3 * i], g[i] = row[3 * i + 1], b[i] = row[3 * i + 2];
-            } else {
-                for (int c = 0; c < nch; ++c) {
-                    int src = o.firstchannel + c;
-                    if (fc == 1 && o.firstchannel == 0 && nch == 3) src = 0;  // gray_to_rgb, as OIIO
-                    float* dst = out[c];
-                    if (src < fc) {
-                        for (size_t i = 0; i < n; ++i) dst[i] = row[i * size_t(fc) + size_t(src)];
-                    } else {
-                        for (size_t i = 0; i < n; ++i) dst[i] = o.fill;
-                    }
-                }
-            }
-            impl_->direct += n;
-            return true;
-        }
     }
     OIIO::TextureOpt opt = make_opt(o);
     OIIO::TextureSystem::Perthread* thread = impl_->ts->get_perthread_info();
@@ -345,11 +333,19 @@ bool TextureCache::environment(int id, const TextureOptions& o, const ColorTrans
     return true;
 }
 
-const float* TextureCache::level0(int id, const ColorTransform* cc) {
+TextureCache::Planes TextureCache::level0(int id, const ColorTransform* cc) {
+    Planes p;
     Impl::Entry& e = impl_->entries[size_t(id)];
-    if (!e.info.found) return nullptr;
-    return impl_->resident(e, cc);
+    if (!e.info.found) return p;
+    const float* base = impl_->resident(e, cc);
+    if (!base) return p;
+    const size_t npix = size_t(e.info.width) * size_t(e.info.height);
+    p.width = e.info.width, p.height = e.info.height, p.channels = std::min(e.info.channels, 4);
+    for (int c = 0; c < p.channels; ++c) p.plane[c] = base + size_t(c) * npix;
+    return p;
 }
+
+void TextureCache::add_direct(size_t n) { impl_->direct += n; }
 
 void TextureCache::invalidate_all() {
     std::lock_guard<std::mutex> lock(impl_->mu);

@@ -3,7 +3,7 @@
 // process (filtering, wrap modes, MIP-maps), with colour conversion to scene-linear
 // (color.h) and a direct path for texel-exact lookups.
 //
-// Semantics (see also noise.h and kernels.h):
+// Semantics (see also noise.h and algebra/scalar_kernels.h):
 //  - Coordinates follow OIIO/OSL: s to the right, t downwards from the top row.
 //  - The evaluator has no ray differentials: lookups are point samples (derivatives
 //    0, so MIP level 0) unless the call passes explicit dsdx, dtdx, dsdy, dtdy. With
@@ -11,8 +11,14 @@
 //    and B-spline blur every texel, so the default interpolation here is bilinear;
 //    "interp" "cubic" (or "smartcubic" with explicit derivatives) gives OIIO's bicubic.
 //  - A lookup whose points all sit exactly on the texel centres of MIP level 0
-//    (bakes at the texture's own resolution) copies texels instead of filtering.
-//    That gives the bilinear result bit for bit, and costs a memory copy.
+//    (bakes at the texture's own resolution) reads the texels instead of filtering
+//    (the evaluator points its registers at the resident texel planes: no copy).
+//    This is exactly OIIO's bilinear result: the test is that s * width - 0.5 and
+//    t * height - 0.5, computed in float as OIIO computes them, are integers, so the
+//    bilinear weights are exactly 1 and 0 (the baker's texel centres at power-of-two
+//    sizes always are). It needs no blur, no explicit derivatives (so MIP level 0)
+//    and linear or closest interpolation. One difference: a NaN or Inf neighbour
+//    with weight 0 makes OIIO's result NaN (0 * Inf) but not the texel read here.
 //  - Colour: the file's "oiio:ColorSpace" (or the "colorspace" option of the call)
 //    is converted to scene-linear. Texels on the direct path are converted exactly;
 //    filtered results are converted after filtering (exact for linear files, a
@@ -89,27 +95,41 @@ public:
     // std::runtime_error for an unknown colour space.
     std::shared_ptr<const ColorTransform> color_transform(int id, const TextureOptions& opt) const;
 
-    // n lookups; out[c] for c < nch. derivs: null, or dsdx, dtdx, dsdy, dtdy arrays.
-    // Returns false with `error` set when OIIO fails.
+    // n filtered lookups through OIIO; out[c] for c < nch. derivs: null, or dsdx,
+    // dtdx, dsdy, dtdy arrays. Returns false with `error` set when OIIO fails.
     bool lookup(int id, const TextureOptions& opt, const ColorTransform* cc, size_t n, const float* s,
                 const float* t, const float* const* derivs, int nch, float* const* out, std::string& error);
     // n lookups by direction R (lat-long environment maps).
     bool environment(int id, const TextureOptions& opt, const ColorTransform* cc, size_t n, const float* const R[3],
                      int nch, float* const* out, std::string& error);
 
-    // MIP level 0 of file `id`, interleaved float texels converted by cc, held in
-    // memory after the first call (shared with the direct path, so a file is decoded
-    // once); null when the file is missing, too large (over 64 Mtexels) or has a
-    // data window that is not the full image.
-    const float* level0(int id, const ColorTransform* cc);
+    // MIP level 0 of file `id` as one float plane per channel (width * height each,
+    // row 0 first), converted by cc, held in memory after the first call (shared by
+    // the direct path and the constant-texture test, so a file is decoded once).
+    // Thread-safe; the planes live until invalidate_all(). channels == 0 when the
+    // file is missing, too large (over 64 Mtexels) or has a data window that is not
+    // the full image.
+    struct Planes {
+        const float* plane[4] = {nullptr, nullptr, nullptr, nullptr};
+        int width = 0, height = 0, channels = 0;
+    };
+    Planes level0(int id, const ColorTransform* cc);
+
+    // Whether the n lookups (s[i], t[i]) are the texel centres of columns x0 .. x0+n-1
+    // of row y of a width x height level, in the exact sense above.
+    static bool texel_exact(const float* s, const float* t, size_t n, int width, int height, int& x0, int& y);
+    // Whether a lookup with these options may take the direct path at all.
+    static bool direct_allowed(const TextureOptions& opt, bool has_derivs);
 
     // Drops the resident copies and the OIIO cache entries (for tests and benches
     // that rewrite a file under the same name).
     void invalidate_all();
 
     // Counters since construction: lanes served by the direct path and by OIIO.
+    // The evaluator serves direct lanes itself and reports them with add_direct().
     size_t direct_lanes() const;
     size_t filtered_lanes() const;
+    void add_direct(size_t n);
 
     OIIO::TextureSystem* system() const;
 

@@ -56,8 +56,31 @@ struct Expr {
     int64_t ival = 0;
     double fval = 0.0;
     TypeSpec type;
-    uint32_t depth = 1;  // height of the subtree (the parser bounds it, see kMaxNesting)
+    // Nesting of the subtree: its height, except that the left operand of a Binary node
+    // adds no level, because binary chains (`a+b+...`, 10^5 terms) are walked
+    // iteratively. The parser bounds it (kMaxNesting); the lowering's recursion is
+    // bounded by it.
+    uint32_t depth = 1;
     std::vector<std::unique_ptr<Expr>> kids;
+
+    Expr() = default;
+    Expr(const Expr&) = delete;
+    Expr& operator=(const Expr&) = delete;
+    // Frees the subtree without recursion: a flat chain of a million operators is a
+    // left spine a million nodes long.
+    ~Expr() {
+        std::vector<std::unique_ptr<Expr>> pending;
+        auto take_inner = [&](std::vector<std::unique_ptr<Expr>>& ks) {
+            for (auto& k : ks)
+                if (k && !k->kids.empty()) pending.push_back(std::move(k));
+        };
+        take_inner(kids);
+        while (!pending.empty()) {
+            std::unique_ptr<Expr> e = std::move(pending.back());
+            pending.pop_back();
+            take_inner(e->kids);  // e's remaining kids are leaves: its destructor stops there
+        }
+    }
 };
 using ExprPtr = std::unique_ptr<Expr>;
 

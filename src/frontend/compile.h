@@ -9,10 +9,11 @@
 // lowering: reading a shader file into a Program and lowering its shader.
 namespace cl::lower {
 
-// Parses the stdosl prelude into prog (once per Program).
+// Adds the stdosl prelude to prog (once per Program). Its AST is parsed once per
+// process for each file id it gets in a SourceManager (locations carry the id).
 void add_prelude(Program& prog, Lowerer& L);
 // Registers the structs and functions of a parsed unit; reports duplicate structs.
-void add_unit(Program& prog, Lowerer& L, std::unique_ptr<ast::Unit> unit);
+void add_unit(Program& prog, Lowerer& L, std::shared_ptr<const ast::Unit> unit);
 
 // Reads, preprocesses and parses a shader file into prog. Returns the shader to lower,
 // or null after reporting errors (unreadable file, syntax errors, no shader).

@@ -2,9 +2,13 @@
 #include "frontend/frontend.h"
 
 #include <filesystem>
+#include <mutex>
+#include <unordered_map>
 
 #include "frontend/compile.h"
+#include "frontend/header_units.h"
 #include "frontend/lexer.h"
+#include "frontend/load_stats.h"
 #include "frontend/parser.h"
 #include "frontend/prelude.h"
 #include "frontend/preprocessor.h"
@@ -42,7 +46,7 @@ std::vector<std::string> default_include_dirs(const std::string& shader_path) {
 
 namespace lower {
 
-void add_unit(Program& prog, Lowerer& L, std::unique_ptr<ast::Unit> unit) {
+void add_unit(Program& prog, Lowerer& L, std::shared_ptr<const ast::Unit> unit) {
     for (const ast::StructDecl& s : unit->structs) {
         if (prog.struct_ids.count(s.name)) {
             L.diag.error(s.loc, "struct '{}' is already defined", s.name);
@@ -69,8 +73,21 @@ void add_unit(Program& prog, Lowerer& L, std::unique_ptr<ast::Unit> unit) {
 
 void add_prelude(Program& prog, Lowerer& L) {
     uint32_t fid = L.sm.add("<stdosl.h>", std::string(stdosl_prelude_source()));
-    TokenList toks = lex(fid, L.sm, L.diag);
-    add_unit(prog, L, std::make_unique<ast::Unit>(parse_unit(toks, L.diag)));
+    // The prelude text is fixed and error-free, so its AST depends only on fid.
+    static std::mutex mu;
+    static std::unordered_map<uint32_t, std::shared_ptr<const ast::Unit>> parsed;
+    std::shared_ptr<const ast::Unit> unit;
+    {
+        std::lock_guard<std::mutex> lock(mu);
+        if (auto it = parsed.find(fid); it != parsed.end()) unit = it->second;
+    }
+    if (!unit) {
+        TokenList toks = lex(fid, L.sm, L.diag);
+        unit = std::make_shared<const ast::Unit>(parse_unit(toks, L.diag));
+        std::lock_guard<std::mutex> lock(mu);
+        parsed.emplace(fid, unit);
+    }
+    add_unit(prog, L, std::move(unit));
 }
 
 std::map<std::string, ParamBinding> override_bindings(const FrontendOptions& opt) {
@@ -105,7 +122,12 @@ const ast::ShaderDecl* parse_shader_source(uint32_t file_id, const std::string& 
     size_t errors_before = diag.error_count();
     TokenList toks = preprocess(*fid, sm, diag, pp_options(path, opt));
     if (diag.error_count() != errors_before) return nullptr;
-    auto unit = std::make_unique<ast::Unit>(parse_unit(toks, diag));
+    // The declarations of the leading #includes come from the header cache when this
+    // exact token sequence was parsed before in the process (see header_units.h).
+    HeaderSplit split = split_leading_headers(toks, *fid, sm);
+    std::shared_ptr<const ast::Unit> headers = split.unit;
+    auto unit = std::make_unique<ast::Unit>(headers ? parse_unit_range(toks, split.end, toks.size(), diag, split.structs)
+                                                    : parse_unit(toks, diag));
     if (diag.error_count() != errors_before) return nullptr;
     if (unit->shaders.empty()) {
         bool blank = sm.text(*fid).find_first_not_of(" \t\r\n") == std::string_view::npos;
@@ -117,6 +139,7 @@ const ast::ShaderDecl* parse_shader_source(uint32_t file_id, const std::string& 
         diag.warning(unit->shaders[1].loc, "more than one shader in the file: only '{}' is used", unit->shaders[0].name);
     const ast::ShaderDecl* shader = &unit->shaders[0];
     add_prelude(prog, L);
+    if (headers) add_unit(prog, L, std::move(headers));
     add_unit(prog, L, std::move(unit));
     if (diag.error_count() != errors_before) return nullptr;
     return shader;
@@ -125,15 +148,23 @@ const ast::ShaderDecl* parse_shader_source(uint32_t file_id, const std::string& 
 }  // namespace lower
 
 std::unique_ptr<Material> load_shader_file(const std::string& path, SourceManager& sm, Diagnostics& diag,
-                                           const FrontendOptions& opt) {
+                                           const FrontendOptions& opt, LoadStats& stats) {
     auto m = std::make_unique<Material>();
     lower::Program prog;
     lower::Lowerer L(*m, sm, diag, prog);
     const ast::ShaderDecl* shader = lower::parse_shader_file(path, sm, diag, opt, prog, L);
     if (!shader) return nullptr;
     m->source_path = path;
-    if (!L.lower_shader(*shader, opt.bind_params, lower::override_bindings(opt))) return nullptr;
+    bool ok = L.lower_shader(*shader, opt.bind_params, lower::override_bindings(opt));
+    stats.closure_calls = L.closure_calls();
+    if (!ok) return nullptr;
     return m;
+}
+
+std::unique_ptr<Material> load_shader_file(const std::string& path, SourceManager& sm, Diagnostics& diag,
+                                           const FrontendOptions& opt) {
+    LoadStats unused;
+    return load_shader_file(path, sm, diag, opt, unused);
 }
 
 std::unique_ptr<Material> load_shader_source(const std::string& name, std::string text, SourceManager& sm,

@@ -152,6 +152,7 @@ Value Lowerer::call_user(const std::string& name, SourceLoc loc, const std::vect
     Frame done = std::move(frames_.back());
     frames_.pop_back();
     unwind();
+    settle_frame(done);
     for (size_t i = 0; i < args.size(); ++i)
         if (best->params[i].is_output) assign(*(*arg_exprs)[i], done.scopes[0][best->params[i].name], loc);
     if (done.ret.type.base == Type::Void && done.ret.type.struct_id < 0) done.ret.type = LType{};

@@ -51,6 +51,15 @@ std::string signature(const ClosureDecl& d) {
 
 }  // namespace
 
+// An EDF whose parameters are all colours (its emittance), all constant zero: it is
+// linear in them, so it is the null closure.
+bool Lowerer::emits_nothing(const ClosureDecl& decl, const std::vector<TermId>& args) const {
+    if (decl.kind != ClosureKind::Edf || decl.params.empty()) return false;
+    for (size_t i = 0; i < decl.params.size(); ++i)
+        if (decl.params[i].type != Type::Color || !m.is_const_zero(args[i])) return false;
+    return true;
+}
+
 bool Lowerer::try_closure_call(const ast::Expr& e, std::vector<Value>& args, Value& out) {
     const std::string& name = e.text;
     SourceLoc loc = e.loc;
@@ -237,6 +246,12 @@ bool Lowerer::try_closure_call(const ast::Expr& e, std::vector<Value>& args, Val
         return true;
     }
     kids.insert(kids.end(), kw.begin(), kw.end());
+    ++closure_calls_;
+    if (emits_nothing(*decl, kids)) {
+        // MaterialX writes uniform_edf(emission * emission_color) with emission 0.
+        out = Value::of(closure_t, m.null_closure());
+        return true;
+    }
     out = Value::of(closure_t, m.closure(decl->id, kids, loc));
     return true;
 }

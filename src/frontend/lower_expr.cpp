@@ -293,6 +293,7 @@ Value Lowerer::expr(const ast::Expr& e, const LType* hint) {
             Value* v = lookup(e.text);
             if (!v) fail(e.loc, "unknown variable '{}'", e.text);
             if (v->poison) throw LowerError{};
+            settle(*v);
             return *v;
         }
         case K::Unary: return unary_op(e.text, expr(*e.kids[0]), e.loc);
@@ -306,7 +307,7 @@ Value Lowerer::expr(const ast::Expr& e, const LType* hint) {
             assign(*e.kids[0], nv, e.loc);
             return e.kind == K::PreIncr ? nv : old;
         }
-        case K::Binary: return binary_op(e.text, expr(*e.kids[0]), expr(*e.kids[1]), e.loc);
+        case K::Binary: return binary_chain(e);
         case K::Assign: {
             Value cur = expr(*e.kids[0]);
             Value v;

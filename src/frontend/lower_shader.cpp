@@ -114,6 +114,10 @@ bool Lowerer::lower_shader(const ast::ShaderDecl& shader, bool bind_params,
     }
 
     // Outputs: every output parameter, then Ci when the shader sets it.
+    try {
+        settle_all();
+    } catch (const LowerError&) {
+    }
     TermId first_closure = kNoTerm;
     const Scope& params = frames_.back().scopes.front();
     for (const ast::Param& p : shader.params) {

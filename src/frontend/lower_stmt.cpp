@@ -149,7 +149,9 @@ void Lowerer::stmt(const ast::Stmt& s) {
             frames_.back().scopes.pop_back();
             return;
         }
-        case K::Expr: expr(*s.expr); return;
+        case K::Expr:
+            if (!add_closure_statement(*s.expr)) expr(*s.expr);
+            return;
         case K::VarDecl: {
             LType t = resolve_type(s.type);
             for (const ast::VarDeclarator& v : s.vars) {

@@ -42,6 +42,11 @@ struct Value {
     // Set on the result of an expression that already reported an error, so that one
     // mistake does not cascade into a page of follow-up errors.
     bool poison = false;
+    // A stored closure variable only: closures added by `x += c;` statements and not
+    // yet summed into term (Lowerer::settle does, before the variable is read), so
+    // that 10^4 such statements cost one n-ary sum instead of 10^4 growing ones.
+    std::vector<TermId> addends;
+    SourceLoc addends_loc;
 
     static Value of(LType t, TermId id) {
         Value v;
@@ -55,7 +60,8 @@ struct Value {
         return v;
     }
     bool same_as(const Value& o) const {
-        if (term != o.term || elems.size() != o.elems.size() || poison != o.poison) return false;
+        if (term != o.term || elems.size() != o.elems.size() || poison != o.poison || addends != o.addends)
+            return false;
         for (size_t i = 0; i < elems.size(); ++i)
             if (!elems[i].same_as(o.elems[i])) return false;
         return true;

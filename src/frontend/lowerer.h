@@ -49,7 +49,8 @@ struct Program {
     std::unordered_map<std::string, std::vector<const ast::FunctionDecl*>> functions;
     // Closures declared in the source with [[ int builtin = 1 ]]: name -> closure id.
     std::unordered_map<std::string, uint32_t> declared_closures;
-    std::vector<std::unique_ptr<ast::Unit>> units;  // keeps the ASTs alive
+    // Keeps the ASTs alive; the prelude's is shared between the loads of a process.
+    std::vector<std::shared_ptr<const ast::Unit>> units;
 };
 
 // How a parameter is bound (see FrontendOptions::bind_params and shader groups).
@@ -73,6 +74,8 @@ public:
     bool lower_expression(const ast::Expr& e);
     // The final values of the shader's output parameters (after lower_shader).
     const std::map<std::string, Value>& output_values() const { return outputs_; }
+    // Closure constructor calls evaluated so far (LoadStats::closure_calls).
+    size_t closure_calls() const { return closure_calls_; }
 
     // ---- shared by the lower_*.cpp files ------------------------------------------
     Material& m;
@@ -112,6 +115,20 @@ public:
     // expressions (lower_expr.cpp)
     Value expr(const ast::Expr& e, const LType* hint = nullptr);
     Value binary_op(std::string_view op, const Value& a, const Value& b, SourceLoc loc);
+    // closure sums (lower_sum.cpp)
+    // A Binary node and the chain down its left operand, lowered with a loop.
+    Value binary_chain(const ast::Expr& e);
+    // m.sum with a clear error beyond the arena's limit on summands.
+    TermId sum_closures(std::vector<TermId>& closures, SourceLoc loc);
+    // `x += closure;` as a statement: appends to x's pending addends. False when e is
+    // not of that form (nothing is evaluated then).
+    bool add_closure_statement(const ast::Expr& e);
+    // The variable or struct field an Ident/Field chain names, or null.
+    Value* stored_value(const ast::Expr& e);
+    // Sums pending addends (Value::addends) into the value, its elements, or every
+    // variable of the current frame and the globals.
+    void settle(Value& v);
+    void settle_all();
     Value unary_op(std::string_view op, const Value& a, SourceLoc loc);
     void assign(const ast::Expr& lhs, const Value& v, SourceLoc loc);
     Value* lookup(const std::string& name);
@@ -132,6 +149,7 @@ public:
     Value construct(const LType& t, std::vector<Value>& args, SourceLoc loc, const ast::Expr* ctor);
     // Returns true and sets out when `name` is a closure (catalog, declared, renderer).
     bool try_closure_call(const ast::Expr& e, std::vector<Value>& args, Value& out);
+    bool emits_nothing(const ClosureDecl& decl, const std::vector<TermId>& args) const;
     Value operator_overload(std::string_view fname, std::vector<Value>& args, SourceLoc loc, std::string_view op);
 
     // ---- execution state ----------------------------------------------------------
@@ -151,7 +169,11 @@ public:
         Scope globals;
         Flow flow;
     };
-    State snapshot() const { return State{frames_.back(), globals_, flow_}; }
+    void settle_frame(Frame& f);
+    State snapshot() {
+        settle_all();
+        return State{frames_.back(), globals_, flow_};
+    }
     void restore(State s);
     void merge_into(TermId cond, const State& a_if_true, const State& b_if_false, SourceLoc loc);
     TermId flag_false() { return m.const_int(0); }
@@ -170,10 +192,11 @@ public:
     std::unordered_map<uint32_t, TokenList> lower_to_tokens_;  // by catalog id
     std::unordered_map<std::string, uint32_t> closure_ids_;     // declared/renderer closures
     std::set<std::tuple<uint32_t, uint32_t, uint32_t, std::string>> reported_;
+    size_t closure_calls_ = 0;
 };
 
 // Largest number of iterations a loop may unroll to.
-constexpr int kMaxLoopTrips = 4096;
+constexpr int kMaxLoopTrips = 65536;
 // Largest depth of inlined function calls.
 constexpr size_t kMaxInlineDepth = 128;
 

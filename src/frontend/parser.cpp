@@ -1,5 +1,6 @@
-// Recursive-descent parser for OSL. Binary operators use precedence climbing, so an
-// expression costs a handful of stack frames per nesting level; kMaxNesting bounds it.
+// Recursive-descent parser for OSL. Binary operators use precedence climbing with a
+// loop per precedence level, so a flat chain `a+b+...` costs no stack and no nesting;
+// parentheses, calls, unary operators and ?: do, and kMaxNesting bounds them.
 #include "frontend/parser.h"
 
 #include <algorithm>
@@ -35,11 +36,18 @@ constexpr BinOp kBinOps[] = {
 };
 constexpr std::string_view kAssignOps[] = {"=", "+=", "-=", "*=", "/=", "%=", "&=", "|=", "^=", "<<=", ">>="};
 
+// Both run once per operand, so they reject most tokens on the first character
+// before any string comparison.
 int binary_prec(const Token& t) {
-    if (t.kind != Tok::Punct) return -1;
+    if (t.kind != Tok::Punct || t.text.size() > 2) return -1;
     for (const BinOp& b : kBinOps)
-        if (b.text == t.text) return b.prec;
+        if (b.text[0] == t.text[0] && b.text == t.text) return b.prec;
     return -1;
+}
+
+bool is_assign_op(const Token& t) {
+    if (t.kind != Tok::Punct || t.text.back() != '=') return false;
+    return std::find(std::begin(kAssignOps), std::end(kAssignOps), t.text) != std::end(kAssignOps);
 }
 
 std::string describe(const Token& t) {
@@ -54,7 +62,14 @@ std::string describe(const Token& t) {
 
 class Parser {
 public:
-    Parser(const TokenList& toks, Diagnostics& diag) : toks_(toks), diag_(diag) {}
+    // Reads toks[begin, end); toks[end] (or the list's final End) stands for the end.
+    Parser(const TokenList& toks, size_t begin, size_t end, Diagnostics& diag)
+        : toks_(toks), diag_(diag), pos_(begin), end_(end) {
+        end_tok_.kind = Tok::End;
+        end_tok_.loc = toks_[end_].loc;
+        end_tok_.at_line_start = true;
+    }
+    void declare_struct(const std::string& name) { structs_.insert(name); }
 
     Unit unit() {
         Unit u;
@@ -92,13 +107,13 @@ public:
 private:
     // ---- token access ----------------------------------------------------------
     const Token& peek(size_t k = 0) const {
-        size_t i = std::min(pos_ + k, toks_.size() - 1);
-        return toks_[i];
+        size_t i = pos_ + k;
+        return i < end_ ? toks_[i] : end_tok_;
     }
     bool at_end() const { return peek().kind == Tok::End; }
     const Token& next() {
         const Token& t = peek();
-        if (pos_ < toks_.size() - 1) ++pos_;
+        if (pos_ < end_) ++pos_;
         return t;
     }
     bool is_punct(std::string_view p, size_t k = 0) const {
@@ -495,8 +510,7 @@ private:
     ExprPtr assignment() {
         DepthGuard g(*this);
         ExprPtr lhs = ternary();
-        if (peek().kind == Tok::Punct &&
-            std::find(std::begin(kAssignOps), std::end(kAssignOps), peek().text) != std::end(kAssignOps)) {
+        if (is_assign_op(peek())) {
             const Token& op = next();
             auto e = make(ExprKind::Assign, op.loc, op.text);
             adopt(*e, std::move(lhs));
@@ -532,9 +546,12 @@ private:
                 DepthGuard g(*this);
                 rhs = binary(prec + 1);
             }
+            // The chain grows to the left without nesting (see Expr::depth): only the
+            // right operand, parsed one level down, adds a level.
             auto e = make(ExprKind::Binary, op.loc, op.text);
-            adopt(*e, std::move(lhs));
+            e->depth = lhs->depth;
             adopt(*e, std::move(rhs));
+            e->kids.insert(e->kids.begin(), std::move(lhs));
             lhs = std::move(e);
         }
     }
@@ -674,6 +691,8 @@ private:
     const TokenList& toks_;
     Diagnostics& diag_;
     size_t pos_ = 0;
+    size_t end_ = 0;
+    Token end_tok_;
     size_t depth_ = 0;
     std::set<std::string, std::less<>> structs_;
 };
@@ -690,12 +709,23 @@ bool is_builtin_type_name(std::string_view name) {
 }
 
 ast::Unit parse_unit(const TokenList& tokens, Diagnostics& diag) {
-    Parser p(nonempty(tokens), diag);
+    const TokenList& toks = nonempty(tokens);
+    Parser p(toks, 0, toks.size() - 1, diag);
+    return p.unit();
+}
+
+ast::Unit parse_unit_range(const TokenList& tokens, size_t begin, size_t end, Diagnostics& diag,
+                           const std::vector<std::string>& known_structs) {
+    const TokenList& toks = nonempty(tokens);
+    end = std::min(end, toks.size() - 1);
+    Parser p(toks, std::min(begin, end), end, diag);
+    for (const std::string& s : known_structs) p.declare_struct(s);
     return p.unit();
 }
 
 ast::ExprPtr parse_expression(const TokenList& tokens, Diagnostics& diag) {
-    Parser p(nonempty(tokens), diag);
+    const TokenList& toks = nonempty(tokens);
+    Parser p(toks, 0, toks.size() - 1, diag);
     return p.single_expression();
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/string_literal.h"
 #include "frontend/lexer.h"
 
 namespace cl {
@@ -43,29 +44,7 @@ void MacroExpander::define(Macro m) {
 }
 
 std::string MacroExpander::spelling(const Token& t) {
-    if (t.kind != Tok::StringLit) return t.text;
-    std::string s = "\"";
-    for (unsigned char c : t.text) {
-        switch (c) {
-            case '"': s += "\\\""; break;
-            case '\\': s += "\\\\"; break;
-            case '\n': s += "\\n"; break;
-            case '\t': s += "\\t"; break;
-            case '\r': s += "\\r"; break;
-            default:
-                if (c < 0x20 || c == 0x7F) {
-                    // Octal, always 3 digits, so a following digit cannot join the escape.
-                    s += '\\';
-                    s += static_cast<char>('0' + ((c >> 6) & 7));
-                    s += static_cast<char>('0' + ((c >> 3) & 7));
-                    s += static_cast<char>('0' + (c & 7));
-                } else {
-                    s += static_cast<char>(c);
-                }
-        }
-    }
-    s += '"';
-    return s;
+    return t.kind == Tok::StringLit ? quote_string_literal(t.text) : t.text;
 }
 
 uint32_t MacroExpander::name_id(const std::string& name) {

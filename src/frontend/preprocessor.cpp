@@ -7,6 +7,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "frontend/lex_cache.h"
 #include "frontend/lexer.h"
 #include "frontend/pp_expression.h"
 #include "frontend/pp_macros.h"
@@ -158,8 +159,14 @@ void Preprocessor::push_frame(uint32_t file, std::string dir, std::string canoni
     } else {
         auto& lexed = lexed_[file];
         if (!lexed)
-            lexed = std::make_shared<const LexResult>(lex_deferred(file, sm_, kMaxLexErrorsPerFile));
+            lexed = f->canonical.empty()
+                        ? std::make_shared<const LexResult>(lex_deferred(file, sm_, kMaxLexErrorsPerFile))
+                        : lex_cached(f->canonical, file, sm_, kMaxLexErrorsPerFile);
         f->lexed = lexed;
+        // Included tokens are appended to the output: grow it once per file, not by
+        // repeated doubling moves.
+        size_t need = out_.size() + lexed->tokens.size();
+        if (need > out_.capacity()) out_.reserve(std::max(need, 2 * out_.capacity()));
     }
     f->cond_base = cond_.size();
     frames_.push_back(std::move(f));

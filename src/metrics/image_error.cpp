@@ -17,13 +17,16 @@ void check(const RgbImage& a, const RgbImage& b) {
         throw std::invalid_argument("image sizes differ");
 }
 
+}  // namespace
+
 RgbImage mean_of(const RgbImage& a, const RgbImage& b) {
+    check(a, b);
     RgbImage m = a;
     for (size_t i = 0; i < m.rgb.size(); ++i) m.rgb[i] = 0.5f * (finite(a.rgb[i]) + finite(b.rgb[i]));
     return m;
 }
 
-}  // namespace
+double BiasNoise::rmse_bias() const { return std::sqrt(mse_bias); }
 
 ErrorStats compare_images(const RgbImage& r, const RgbImage& t, double eps) {
     check(r, t);
@@ -42,7 +45,11 @@ ErrorStats compare_images(const RgbImage& r, const RgbImage& t, double eps) {
             st += b;
             pmax = std::max(pmax, std::fabs(d));
         }
-        s.max_abs = std::max(s.max_abs, pmax);
+        if (pmax > s.max_abs) {
+            s.max_abs = pmax;
+            s.max_x = int(p % size_t(r.width));
+            s.max_y = int(p / size_t(r.width));
+        }
     }
     double n = 3.0 * s.pixels;
     s.relmse = rel / n;
@@ -87,21 +94,28 @@ BiasNoise bias_and_noise(const RgbImage& r1, const RgbImage& r2, const RgbImage&
     if (n == 0) return out;
     std::vector<double> w = smooth_weights(rm, eps);
     // (T1 - R1)(T2 - R2) has expectation bias^2 exactly: the two factors are independent.
-    double bias = 0, bias_sq = 0, nr = 0, nt = 0;
+    double bias = 0, bias_sq = 0, nr = 0, nt = 0, bias_abs = 0, noise_abs = 0;
     for (size_t i = 0; i < n; ++i) {
         double a1 = finite(r1.rgb[i]), a2 = finite(r2.rgb[i]), b1 = finite(t1.rgb[i]), b2 = finite(t2.rgb[i]);
-        double b = (b1 - a1) * (b2 - a2) * w[i];
+        double cross = (b1 - a1) * (b2 - a2);
+        double b = cross * w[i];
         bias += b;
         bias_sq += b * b;
-        nr += 0.25 * (a1 - a2) * (a1 - a2) * w[i];
-        nt += 0.25 * (b1 - b2) * (b1 - b2) * w[i];
+        bias_abs += cross;
+        double va = 0.25 * (a1 - a2) * (a1 - a2), vb = 0.25 * (b1 - b2) * (b1 - b2);
+        nr += va * w[i];
+        nt += vb * w[i];
+        noise_abs += va + vb;
     }
     double mean = bias / n;
     out.relmse_bias = std::max(0.0, mean);
     out.relmse_noise_ref = nr / n;
     out.relmse_noise_test = nt / n;
+    out.mse_bias = std::max(0.0, bias_abs / n);
+    out.mse_noise = noise_abs / n;
     double var = std::max(0.0, bias_sq / n - mean * mean);
-    out.significant = mean > 3.0 * std::sqrt(var / n);
+    out.relmse_bias_se = n > 1 ? std::sqrt(var / double(n - 1)) : 0.0;
+    out.significant = mean > kSignificanceZ * out.relmse_bias_se;
     return out;
 }
 

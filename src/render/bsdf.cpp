@@ -29,6 +29,14 @@ void Bsdf::add(const Lobe& lobe, Rgb weight) {
     e.lobe = lobe;
     e.weight = weight;
     e.delta = lobe.is_delta();
+    e.pass_through = std::holds_alternative<TransparentLobe>(lobe.model);
+}
+
+Rgb Bsdf::transmittance() const {
+    Rgb t(0.0f);
+    for (size_t i = 0; i < count_; ++i)
+        if (entries_[i].pass_through) t += entries_[i].weight;
+    return saturate(t);
 }
 
 Rgb Bsdf::albedo(Vec3 wi, size_t first) const {
@@ -87,6 +95,7 @@ bool Bsdf::sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
     s.wo = ls.wo;
     s.eta = ls.eta;
     s.delta = ls.delta;
+    s.pass_through = ls.pass_through;
     if (ls.delta) {
         s.pdf = 0;
         s.weight = saturate(e.weight * ls.weight * (1.0f / e.select));

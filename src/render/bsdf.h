@@ -16,6 +16,7 @@ struct BsdfSample {
     float pdf = 0;     // mixture density (0 for delta)
     float eta = 1;
     bool delta = false;
+    bool pass_through = false;  // a transparent lobe was sampled (see TransparentLobe)
 };
 
 class Bsdf {
@@ -44,6 +45,8 @@ public:
     // f |cos_o| summed over non-delta lobes, and the mixture pdf of wo.
     Rgb eval(Vec3 wi, Vec3 wo, float* pdf) const;
     bool sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const;
+    // Summed weight of the transparent lobes: what a shadow ray lets through here.
+    Rgb transmittance() const;
 
     Rgb emission;        // radiance emitted towards the front side (one-sided, README 1.5)
     size_t dropped = 0;  // lobes beyond kMaxLobes
@@ -54,6 +57,7 @@ private:
         Rgb weight;
         float select = 0;  // probability of being chosen
         bool delta = false;
+        bool pass_through = false;
     };
     std::array<Entry, kMaxLobes> entries_;
     size_t count_ = 0;

@@ -85,7 +85,7 @@ struct ClosurePlan::Impl {
     std::vector<TermId> roots;
     std::unique_ptr<eval::Program> program;
     uint32_t root_node = 0;
-    bool emits = false, scatters = false;
+    bool emits = false, scatters = false, passes = false;
     std::vector<std::string> notes;
     mutable std::atomic<size_t> nonfinite{0};
 
@@ -157,6 +157,7 @@ struct ClosurePlan::Impl {
                 args.push_back(value(kids[i]));
             }
         }
+        if (ci.model == Model::Transparent) passes = true;
         if (ci.model == Model::Emission || ci.model == Model::UniformEdf)
             emits = true;
         else
@@ -262,10 +263,31 @@ struct ClosurePlan::Impl {
         return Lobe{f, mfl};
     }
 
+    static Rgb nonneg_rgb(Vec3 v) { return Rgb(nonneg(v.x), nonneg(v.y), nonneg(v.z)); }
+
+    // The exact dielectric Fresnel of an IOR argument; 0 (or invalid) means no interface.
+    static FresnelParams dielectric_fresnel(float ior) {
+        FresnelParams fr;
+        fr.mode = FresnelMode::Dielectric;
+        fr.eta = nonneg(ior);
+        if (fr.eta == 0) fr.eta = 1.0f;
+        return fr;
+    }
+
+    // dielectric_bsdf and generalized_schlick_bsdf share (N, U, reflection_tint,
+    // transmission_tint, rx, ry, ...); inside a layer top only their reflection remains.
+    void add_tinted_surface(const ClosureItem& ci, const FresnelParams& fr, Rgb w, bool in_top, const Ctx& x) const {
+        Rgb rt = nonneg_rgb(getv(ci, 2, x)), tt = nonneg_rgb(getv(ci, 3, x));
+        bool trans = !in_top && !is_black(tt);
+        x.bsdf->add(surface_lobe(Frame(normal_arg(ci, 0, x), getv(ci, 1, x)), ci.dist, getf(ci, 4, x), getf(ci, 5, x),
+                                 fr, rt, tt, true, trans),
+                    w);
+    }
+
     void add_closure(const ClosureItem& ci, Rgb w, bool in_top, const Ctx& x) const {
         Bsdf& b = *x.bsdf;
         auto frame_n = [&](uint32_t i) { return Frame(normal_arg(ci, i, x)); };
-        auto rgb = [&](uint32_t i) { Vec3 v = getv(ci, i, x); return Rgb(nonneg(v.x), nonneg(v.y), nonneg(v.z)); };
+        auto rgb = [&](uint32_t i) { return nonneg_rgb(getv(ci, i, x)); };
         switch (ci.model) {
             case Model::Diffuse: b.add(Lobe{frame_n(0), DiffuseLobe{}}, w); break;
             case Model::OrenNayar: b.add(Lobe{frame_n(0), OrenNayarLobe{nonneg(getf(ci, 1, x)), false}}, w); break;
@@ -276,10 +298,7 @@ struct ClosurePlan::Impl {
                 break;
             case Model::OslMicrofacet: {
                 // microfacet(dist, N, U, xalpha, yalpha, eta, refract): 0 reflect, 1 refract, 2 both.
-                FresnelParams fr;
-                fr.mode = FresnelMode::Dielectric;
-                fr.eta = nonneg(getf(ci, 5, x));
-                if (fr.eta == 0) fr.eta = 1.0f;
+                FresnelParams fr = dielectric_fresnel(getf(ci, 5, x));
                 int refract = int(getf(ci, 6, x));
                 bool refl = refract != 1, trans = refract >= 1;
                 b.add(surface_lobe(Frame(normal_arg(ci, 1, x), getv(ci, 2, x)), ci.dist, getf(ci, 3, x),
@@ -296,10 +315,7 @@ struct ClosurePlan::Impl {
                 break;
             }
             case Model::Refraction: {
-                FresnelParams fr;
-                fr.mode = FresnelMode::Dielectric;
-                fr.eta = nonneg(getf(ci, 1, x));
-                if (fr.eta == 0) fr.eta = 1.0f;
+                FresnelParams fr = dielectric_fresnel(getf(ci, 1, x));
                 SpecularLobe s;
                 s.fresnel = fr;
                 s.reflect = false;
@@ -324,15 +340,8 @@ struct ClosurePlan::Impl {
             case Model::Velvet: b.add(Lobe{frame_n(0), SheenLobe{nonneg(getf(ci, 1, x))}}, w); break;
             case Model::Dielectric: {
                 // dielectric_bsdf(N, U, reflection_tint, transmission_tint, rx, ry, ior, dist)
-                FresnelParams fr;
-                fr.mode = FresnelMode::Dielectric;
-                fr.eta = nonneg(getf(ci, 6, x));
-                if (fr.eta == 0) fr.eta = 1.0f;
-                Rgb rt = rgb(2), tt = rgb(3);
-                bool trans = !in_top && !is_black(tt);
-                b.add(surface_lobe(Frame(normal_arg(ci, 0, x), getv(ci, 1, x)), ci.dist, getf(ci, 4, x),
-                                   getf(ci, 5, x), fr, rt, tt, true, trans),
-                      w);
+                FresnelParams fr = dielectric_fresnel(getf(ci, 6, x));
+                add_tinted_surface(ci, fr, w, in_top, x);
                 break;
             }
             case Model::Conductor: {
@@ -353,11 +362,7 @@ struct ClosurePlan::Impl {
                 fr.f0 = rgb(6);
                 fr.f90 = rgb(7);
                 fr.exponent = nonneg(getf(ci, 8, x));
-                Rgb rt = rgb(2), tt = rgb(3);
-                bool trans = !in_top && !is_black(tt);
-                b.add(surface_lobe(Frame(normal_arg(ci, 0, x), getv(ci, 1, x)), ci.dist, getf(ci, 4, x),
-                                   getf(ci, 5, x), fr, rt, tt, true, trans),
-                      w);
+                add_tinted_surface(ci, fr, w, in_top, x);
                 break;
             }
             case Model::MultiGGXAniso: {
@@ -368,10 +373,7 @@ struct ClosurePlan::Impl {
                 break;
             }
             case Model::MultiGGXGlass: {
-                FresnelParams fr;
-                fr.mode = FresnelMode::Dielectric;
-                fr.eta = nonneg(getf(ci, 2, x));
-                if (fr.eta == 0) fr.eta = 1.0f;
+                FresnelParams fr = dielectric_fresnel(getf(ci, 2, x));
                 float a = getf(ci, 1, x);
                 b.add(surface_lobe(frame_n(0), MicrofacetKind::GGX, a, a, fr, Rgb(1.0f), Rgb(1.0f), true, !in_top),
                       w * rgb(3));
@@ -398,8 +400,7 @@ struct ClosurePlan::Impl {
             const Item& it = items[n.begin + i];
             Rgb w = mult;
             if (it.has_weight) {
-                Vec3 v = get(it.weight, x);
-                w = w * Rgb(nonneg(v.x), nonneg(v.y), nonneg(v.z));
+                w = w * nonneg_rgb(get(it.weight, x));
             }
             if (is_black(w)) continue;
             if (!it.is_layer) {
@@ -441,6 +442,7 @@ ClosurePlan& ClosurePlan::operator=(ClosurePlan&&) noexcept = default;
 
 bool ClosurePlan::may_emit() const { return impl_->emits; }
 bool ClosurePlan::may_scatter() const { return impl_->scatters; }
+bool ClosurePlan::may_pass() const { return impl_->passes; }
 bool ClosurePlan::varies() const { return impl_->program != nullptr; }
 const std::vector<std::string>& ClosurePlan::notes() const { return impl_->notes; }
 size_t ClosurePlan::nonfinite_count() const { return impl_->nonfinite.load(); }

@@ -50,6 +50,7 @@ public:
     void shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsdf) const;
     bool may_emit() const;        // the closure has an emission term
     bool may_scatter() const;     // the closure has a lobe
+    bool may_pass() const;        // the closure has a transparent lobe (shadow rays may pass)
     bool varies() const;          // needs the evaluator per hit
     const std::vector<std::string>& notes() const;
     size_t nonfinite_count() const;  // non-finite weights or arguments seen (guarded to 0)

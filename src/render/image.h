@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "metrics/image.h"
 #include "render/math.h"
 
 namespace cl::render {
@@ -27,6 +28,16 @@ struct ImageRgb {
         p[2] = c.z;
     }
 };
+
+// The same pixels as the metrics library's image type (metrics does not depend on render).
+inline metrics::RgbImage to_metrics(const ImageRgb& im) { return metrics::RgbImage{im.width, im.height, im.data}; }
+inline ImageRgb from_metrics(const metrics::RgbImage& im) {
+    ImageRgb out;
+    out.width = im.width;
+    out.height = im.height;
+    out.data = im.rgb;
+    return out;
+}
 
 // Reads the first three channels (R, G, B by name where present) as float.
 bool read_image(const std::string& path, ImageRgb& img, std::string& error);

@@ -18,7 +18,32 @@ inline Vec3 offset_origin(const ShadingPoint& sp, Vec3 dir) {
     return sp.P + sp.Ng * (dot(dir, sp.Ng) > 0 ? e : -e);
 }
 
+// A path crossing more transparent surfaces than this in a row is cut (a safeguard
+// against stacks of coplanar cutouts; each crossing is one ray).
+constexpr int kMaxPassThrough = 64;
+
 }  // namespace
+
+Rgb shadow_transmittance(const World& world, Vec3 o, Vec3 d, float tmax, TraceContext& ctx) {
+    ++ctx.rays;
+    if (!world.has_pass_through()) return world.occluded(o, d, tmax) ? Rgb(0.0f) : Rgb(1.0f);
+    Rgb T(1.0f);
+    for (int k = 0; k < kMaxPassThrough; ++k) {
+        Hit hit;
+        if (!world.intersect(o, d, tmax, hit)) return T;
+        const ClosurePlan& plan = world.plan(hit.object);
+        if (!plan.may_pass()) return Rgb(0.0f);
+        ShadingPoint sp = world.shading_point(hit, d);
+        plan.shade(sp, ctx.scratch, ctx.shadow_bsdf);
+        T = T * ctx.shadow_bsdf.transmittance();
+        if (is_black(T)) return T;
+        o = offset_origin(sp, d);
+        tmax -= hit.t;
+        if (!(tmax > 0)) return T;
+        ++ctx.rays;
+    }
+    return Rgb(0.0f);
+}
 
 Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 origin, Vec3 dir, Rng& rng,
                TraceContext& ctx) {
@@ -31,9 +56,14 @@ Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 orig
     float eta_path = 1.0f;
     bool prev_delta = true;  // the camera ray: emission counts in full
     float prev_pdf = 0;
+    float passed_t = 0;  // distance from the last scattering vertex to the ray origin
+    int passes = 0;      // transparent surfaces crossed in a row
     Bsdf& bsdf = ctx.bsdf;
 
-    for (int depth = 0;; ++depth) {  // segment k = depth + 1
+    // depth counts scattering segments: segment k = depth + 1. Crossing a transparent
+    // surface is no new segment (its own cap is kMaxPassThrough), as in production
+    // tracers' separate transparent-bounce limits.
+    for (int depth = 0;;) {
         Hit hit;
         ++ctx.rays;
         if (!world.intersect(origin, dir, kInf, hit)) {
@@ -53,12 +83,22 @@ Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 orig
             float w = 1.0f;
             if (!prev_delta) {
                 float cos_l = std::fabs(dot(dir, sp.Ng));
-                float pdf_light = cos_l > 0 ? select_prob * world.area_pdf(hit.object) * hit.t * hit.t / cos_l : 0.0f;
+                float t = passed_t + hit.t;
+                float pdf_light = cos_l > 0 ? select_prob * world.area_pdf(hit.object) * t * t / cos_l : 0.0f;
                 w = power_heuristic(prev_pdf, pdf_light);
             }
             L += beta * bsdf.emission * w;
         }
-        if (depth + 1 >= settings.max_depth || bsdf.empty()) break;
+        if (depth + 1 >= settings.max_depth) {
+            // No scattering segment is left, but a transparent part still lets the ray on.
+            Rgb T = bsdf.transmittance();
+            if (is_black(T) || ++passes > kMaxPassThrough) break;
+            beta *= T;
+            passed_t += hit.t;
+            origin = offset_origin(sp, dir);
+            continue;
+        }
+        if (bsdf.empty()) break;
         Vec3 wi = -dir;
 
         // Next-event estimation: one emitter, chosen uniformly.
@@ -66,9 +106,9 @@ Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 orig
             float ue = rng.next();
             size_t e = std::min(size_t(ue * float(n_emitters)), n_emitters - 1);
             float u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
-            Vec3 wl;
+            Vec3 wl, light_p;
             Rgb le(0.0f);
-            float pdf_light = 0, dist = kInf;
+            float pdf_light = 0;
             bool area = e < n_area;
             if (area) {
                 LightSample ls;
@@ -76,7 +116,8 @@ Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 orig
                 Vec3 to = ls.P - sp.P;
                 float d2 = dot(to, to);
                 if (d2 > 0) {
-                    dist = std::sqrt(d2);
+                    float dist = std::sqrt(d2);
+                    light_p = ls.P;
                     wl = to * (1.0f / dist);
                     float cos_l = std::fabs(dot(wl, ls.Ng));
                     if (dot(wl, ls.N) < 0 && cos_l > 0) {
@@ -95,12 +136,23 @@ Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 orig
                 float pdf_bsdf;
                 Rgb f = bsdf.eval(wi, wl, &pdf_bsdf);
                 if (!is_black(f)) {
-                    Vec3 o = offset_origin(sp, wl);
-                    float tmax = area ? dist * (1.0f - 1e-4f) - ray_epsilon(sp.P) : kInf;
-                    ++ctx.rays;
-                    if (!world.occluded(o, wl, tmax)) {
+                    Vec3 o = offset_origin(sp, wl), shadow_dir = wl;
+                    float tmax = kInf;
+                    bool aimed = true;
+                    if (area) {
+                        // Aim from the offset origin at the light point itself: a ray
+                        // parallel to wl from the moved origin would reach the light's
+                        // plane early at grazing angles and hit the light itself.
+                        Vec3 to = light_p - o;
+                        float len = std::sqrt(dot(to, to));
+                        if (!(len > 0)) aimed = false;
+                        shadow_dir = to * (1.0f / std::max(len, 1e-30f));
+                        tmax = len * (1.0f - 1e-4f);
+                    }
+                    Rgb T = aimed ? shadow_transmittance(world, o, shadow_dir, tmax, ctx) : Rgb(0.0f);
+                    if (!is_black(T)) {
                         float w = power_heuristic(pdf_light, pdf_bsdf);
-                        L += beta * f * le * (w / pdf_light);
+                        L += beta * T * f * le * (w / pdf_light);
                     }
                 }
             }
@@ -113,18 +165,27 @@ Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 orig
         if (!bsdf.sample(wi, us, u, bs)) break;
         beta *= bs.weight;
         eta_path *= bs.eta;
-        prev_delta = bs.delta;
-        prev_pdf = bs.pdf;
+        if (bs.pass_through) {
+            if (++passes > kMaxPassThrough) break;
+            passed_t += hit.t;
+        } else {
+            passes = 0;
+            passed_t = 0;
+            prev_delta = bs.delta;
+            prev_pdf = bs.pdf;
+        }
         origin = offset_origin(sp, bs.wo);
         dir = bs.wo;
         if (is_black(beta)) break;
 
+        if (bs.pass_through) continue;
         // Russian roulette from the rr_depth-th interaction on.
         if (depth + 1 >= settings.rr_depth) {
             float q = std::min(0.95f, max_comp(beta) * eta_path * eta_path);
             if (!(rng.next() < q)) break;
             beta = beta * (1.0f / q);
         }
+        ++depth;
     }
     if (!is_finite(L) || L.x < 0 || L.y < 0 || L.z < 0) {
         ++ctx.guarded;

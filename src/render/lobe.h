@@ -22,78 +22,70 @@ struct LobeSample {
     float pdf = 0;    // 0 for delta lobes
     float eta = 1;    // relative IOR crossed (eta_t / eta_i), 1 unless refracted
     bool delta = false;
+    bool pass_through = false;  // straight through a transparent lobe: not a scattering vertex
 };
+
+// The four operations of a smooth (non-delta) lobe, declared alike in every model.
+#define CL_SMOOTH_LOBE_OPERATIONS                        \
+    static constexpr bool kDelta = false;                \
+    Rgb eval(Vec3 wi, Vec3 wo) const;                    \
+    float pdf(Vec3 wi, Vec3 wo) const;                   \
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;   \
+    Rgb albedo(Vec3 wi) const
+
+// Completes a smooth lobe's sample once s.wo is drawn: pdf, weight = eval / pdf.
+template <class L>
+bool finish_smooth_sample(const L& lobe, Vec3 wi, LobeSample& s) {
+    s.pdf = lobe.pdf(wi, s.wo);
+    if (!(s.pdf > 0)) return false;
+    s.weight = lobe.eval(wi, s.wo) * (1.0f / s.pdf);
+    s.delta = false;
+    s.eta = 1;
+    return is_finite(s.weight);
+}
 
 // Lambertian reflection, f = 1/pi. Also the documented approximation of subsurface.
 struct DiffuseLobe {
-    static constexpr bool kDelta = false;
-    Rgb eval(Vec3 wi, Vec3 wo) const;
-    float pdf(Vec3 wi, Vec3 wo) const;
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
-    Rgb albedo(Vec3 wi) const;
+    CL_SMOOTH_LOBE_OPERATIONS;
 };
 
 // Lambertian transmission to the other side of N, from either side.
 struct TranslucentLobe {
-    static constexpr bool kDelta = false;
-    Rgb eval(Vec3 wi, Vec3 wo) const;
-    float pdf(Vec3 wi, Vec3 wo) const;
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
-    Rgb albedo(Vec3 wi) const;
+    CL_SMOOTH_LOBE_OPERATIONS;
 };
 
 // Oren-Nayar. `mx` selects MaterialX's qualitative model (roughness r: sigma^2 = r^2,
 // A = 1 - 0.5 s2/(s2+0.33), B = 0.45 s2/(s2+0.09)); otherwise OSL's oren_nayar, the
 // energy-bounded form of Fujii (A = 1/(1 + (pi/2 - 2/3) sigma), B = sigma A).
 struct OrenNayarLobe {
-    static constexpr bool kDelta = false;
     float sigma = 0;
     bool mx = false;
-    Rgb eval(Vec3 wi, Vec3 wo) const;
-    float pdf(Vec3 wi, Vec3 wo) const;
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
-    Rgb albedo(Vec3 wi) const;
+    CL_SMOOTH_LOBE_OPERATIONS;
 };
 
 // Disney / Burley diffuse (not energy conserving: grazing retro-reflection exceeds 1).
 struct BurleyLobe {
-    static constexpr bool kDelta = false;
     float roughness = 0;
-    Rgb eval(Vec3 wi, Vec3 wo) const;
-    float pdf(Vec3 wi, Vec3 wo) const;
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
-    Rgb albedo(Vec3 wi) const;
+    CL_SMOOTH_LOBE_OPERATIONS;
 };
 
 // Sheen: Conty-Kulla "Charlie" distribution with the Neubelt-Pettineo visibility,
 // cosine-sampled (MaterialX sheen_bsdf, both modes).
 struct SheenLobe {
-    static constexpr bool kDelta = false;
     float roughness = 0.3f;
-    Rgb eval(Vec3 wi, Vec3 wo) const;
-    float pdf(Vec3 wi, Vec3 wo) const;
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
-    Rgb albedo(Vec3 wi) const;
+    CL_SMOOTH_LOBE_OPERATIONS;
 };
 
 // Normalised Phong around the mirror direction: f = (n+2)/(2 pi) cos^n(alpha_r).
 struct PhongLobe {
-    static constexpr bool kDelta = false;
     float exponent = 1;
-    Rgb eval(Vec3 wi, Vec3 wo) const;
-    float pdf(Vec3 wi, Vec3 wo) const;
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
-    Rgb albedo(Vec3 wi) const;
+    CL_SMOOTH_LOBE_OPERATIONS;
 };
 
 // Anisotropic Ward (the normalisation of Walter 2005), tangent along the frame's s.
 struct WardLobe {
-    static constexpr bool kDelta = false;
     float ax = 0.1f, ay = 0.1f;
-    Rgb eval(Vec3 wi, Vec3 wo) const;
-    float pdf(Vec3 wi, Vec3 wo) const;
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
-    Rgb albedo(Vec3 wi) const;
+    CL_SMOOTH_LOBE_OPERATIONS;
 };
 
 // How a reflective lobe weights reflection against transmission.
@@ -114,20 +106,19 @@ struct FresnelParams {
     Rgb eval(float c, float eta_rel) const;
     // Relative IOR of refraction from the outside (Schlick: derived from f0).
     float refraction_eta() const;
+    // The energy split seen from local wi (+z = normal): rt F + tt (1 - F) over the
+    // parts the lobe has, F at |cos_i|; 0 from below unless it transmits.
+    Rgb split(Vec3 wi, bool reflect, bool transmit, Rgb rt, Rgb tt) const;
 };
 
 // Rough reflection and/or transmission on a microfacet distribution (Walter et al.
 // 2007), visible-normal sampled. Two-sided when it transmits (eta inverts from below).
 struct MicrofacetLobe {
-    static constexpr bool kDelta = false;
     Microfacet mf;
     FresnelParams fresnel;
     Rgb refl_tint = Rgb(1.0f), trans_tint = Rgb(1.0f);
     bool reflect = true, transmit = false;
-    Rgb eval(Vec3 wi, Vec3 wo) const;
-    float pdf(Vec3 wi, Vec3 wo) const;
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
-    Rgb albedo(Vec3 wi) const;
+    CL_SMOOTH_LOBE_OPERATIONS;
     // Probability of choosing reflection given F at the sampled microfacet.
     float reflect_prob(Rgb F) const;
 };
@@ -146,6 +137,8 @@ struct SpecularLobe {
 };
 
 // Straight-through transmission (transparent, transparent_bsdf): wo = -wi, weight 1.
+// The integrator treats it as no vertex at all (cutouts, opacity): shadow rays pass
+// with its weight, and a path through it keeps the previous vertex's MIS state.
 struct TransparentLobe {
     static constexpr bool kDelta = true;
     Rgb eval(Vec3, Vec3) const { return Rgb(0.0f); }

@@ -31,12 +31,7 @@ bool PhongLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
     Frame around_r(Vec3(-wi.x, -wi.y, wi.z));
     s.wo = around_r.to_world(sample_power_cosine(n, u.x, u.y));
     if (s.wo.z <= 0) return false;
-    s.pdf = pdf(wi, s.wo);
-    if (!(s.pdf > 0)) return false;
-    s.weight = eval(wi, s.wo) * (1.0f / s.pdf);
-    s.delta = false;
-    s.eta = 1;
-    return true;
+    return finish_smooth_sample(*this, wi, s);
 }
 Rgb PhongLobe::albedo(Vec3 wi) const {
     if (wi.z <= 0) return Rgb(0.0f);
@@ -77,12 +72,7 @@ bool WardLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
     Vec3 h(sh * cp, sh * sp, ch);
     s.wo = reflect(wi, h);
     if (s.wo.z <= 0) return false;
-    s.pdf = pdf(wi, s.wo);
-    if (!(s.pdf > 0)) return false;
-    s.weight = eval(wi, s.wo) * (1.0f / s.pdf);
-    s.delta = false;
-    s.eta = 1;
-    return true;
+    return finish_smooth_sample(*this, wi, s);
 }
 Rgb WardLobe::albedo(Vec3 wi) const {
     if (wi.z <= 0) return Rgb(0.0f);

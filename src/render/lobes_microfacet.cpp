@@ -41,6 +41,22 @@ float FresnelParams::refraction_eta() const {
     return eta > 0 ? eta : 1.0f;
 }
 
+Rgb FresnelParams::split(Vec3 wi, bool reflect, bool transmit, Rgb rt, Rgb tt) const {
+    float eta = refraction_eta();
+    float c = wi.z;
+    if (c < 0) {
+        if (!transmit) return Rgb(0.0f);
+        c = -c;
+        eta = 1.0f / eta;
+    }
+    if (c <= 0) return Rgb(0.0f);
+    Rgb F = eval(c, eta);
+    Rgb a(0.0f);
+    if (reflect) a += rt * F;
+    if (transmit) a += tt * (Rgb(1.0f) - F);
+    return a;
+}
+
 float MicrofacetLobe::reflect_prob(Rgb F) const {
     if (!transmit) return reflect ? 1.0f : 0.0f;
     if (!reflect) return 0.0f;
@@ -138,31 +154,20 @@ bool MicrofacetLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
         s.eta = eta;
     }
     Vec3 wi_orig = flipped ? flip_z(wi) : wi, wo_orig = flipped ? flip_z(wo) : wo;
-    s.pdf = pdf(wi_orig, wo_orig);
-    if (!(s.pdf > 0)) return false;
-    s.weight = eval(wi_orig, wo_orig) * (1.0f / s.pdf);
     s.wo = wo_orig;
-    s.delta = false;
-    return is_finite(s.weight);
+    float eta_crossed = s.eta;
+    bool ok = finish_smooth_sample(*this, wi_orig, s);
+    s.eta = eta_crossed;
+    return ok;
 }
 
 Rgb MicrofacetLobe::albedo(Vec3 wi) const {
-    float eta = fresnel.refraction_eta();
-    float c = wi.z;
-    if (c < 0) {
-        if (!transmit) return Rgb(0.0f);
-        c = -c;
-        eta = 1.0f / eta;
-    }
+    float c = std::fabs(wi.z);
     if (c <= 0) return Rgb(0.0f);
     AlbedoTableId id = mf.kind == MicrofacetKind::GGX ? AlbedoTableId::GGX : AlbedoTableId::Beckmann;
     // Single-scattering energy of the F = 1 lobe, times the Fresnel split at cos_i.
     float e = tabulated_albedo(id, c, std::sqrt(clamp01(std::sqrt(mf.ax * mf.ay))));
-    Rgb F = fresnel.eval(c, eta);
-    Rgb a(0.0f);
-    if (reflect) a += refl_tint * F;
-    if (transmit) a += trans_tint * (Rgb(1.0f) - F);
-    return a * e;
+    return fresnel.split(wi, reflect, transmit, refl_tint, trans_tint) * e;
 }
 
 }  // namespace cl::render

@@ -43,27 +43,14 @@ bool SpecularLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
     return is_finite(s.weight);
 }
 
-Rgb SpecularLobe::albedo(Vec3 wi) const {
-    float eta = fresnel.refraction_eta();
-    float c = wi.z;
-    if (c < 0) {
-        if (!transmit) return Rgb(0.0f);
-        c = -c;
-        eta = 1.0f / eta;
-    }
-    if (c <= 0) return Rgb(0.0f);
-    Rgb F = fresnel.eval(c, eta);
-    Rgb a(0.0f);
-    if (reflect) a += refl_tint * F;
-    if (transmit) a += trans_tint * (Rgb(1.0f) - F);
-    return a;
-}
+Rgb SpecularLobe::albedo(Vec3 wi) const { return fresnel.split(wi, reflect, transmit, refl_tint, trans_tint); }
 
 bool TransparentLobe::sample(Vec3 wi, Vec3, LobeSample& s) const {
     s.wo = -wi;
     s.weight = Rgb(1.0f);
     s.pdf = 0;
     s.delta = true;
+    s.pass_through = true;
     s.eta = 1;
     return true;
 }

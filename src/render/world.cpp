@@ -44,6 +44,7 @@ World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene
         } catch (const std::exception& e) {
             throw std::runtime_error(fmt::format("material of object '{}': {}", obj.name, e.what()));
         }
+        has_pass_through_ = has_pass_through_ || plans_.back()->may_pass();
         if (plans_.back()->may_emit()) {
             std::vector<float> areas(m.triangle_count());
             double total = 0;
@@ -68,22 +69,30 @@ size_t World::triangle_count() const {
     return n;
 }
 
+namespace {
+
+void set_ray(RTCRay& r, Vec3 o, Vec3 d, float tmax) {
+    r.org_x = o.x;
+    r.org_y = o.y;
+    r.org_z = o.z;
+    r.dir_x = d.x;
+    r.dir_y = d.y;
+    r.dir_z = d.z;
+    r.tnear = 0.0f;
+    r.tfar = tmax;
+    r.time = 0;
+    r.mask = 0xFFFFFFFFu;
+    r.id = 0;
+    r.flags = 0;
+}
+
+}  // namespace
+
 bool World::intersect(Vec3 o, Vec3 d, float tmax, Hit& hit) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
-    rh.ray.org_x = o.x;
-    rh.ray.org_y = o.y;
-    rh.ray.org_z = o.z;
-    rh.ray.dir_x = d.x;
-    rh.ray.dir_y = d.y;
-    rh.ray.dir_z = d.z;
-    rh.ray.tnear = 0.0f;
-    rh.ray.tfar = tmax;
-    rh.ray.time = 0;
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.ray.id = 0;
-    rh.ray.flags = 0;
+    set_ray(rh.ray, o, d, tmax);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(rtc_, &ctx, &rh);
@@ -100,18 +109,7 @@ bool World::occluded(Vec3 o, Vec3 d, float tmax) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRay r;
-    r.org_x = o.x;
-    r.org_y = o.y;
-    r.org_z = o.z;
-    r.dir_x = d.x;
-    r.dir_y = d.y;
-    r.dir_z = d.z;
-    r.tnear = 0.0f;
-    r.tfar = tmax;
-    r.time = 0;
-    r.mask = 0xFFFFFFFFu;
-    r.id = 0;
-    r.flags = 0;
+    set_ray(r, o, d, tmax);
     rtcOccluded1(rtc_, &ctx, &r);
     return r.tfar < 0;  // Embree sets tfar = -inf on a hit
 }

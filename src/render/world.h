@@ -38,6 +38,8 @@ public:
     bool occluded(Vec3 o, Vec3 d, float tmax) const;
     ShadingPoint shading_point(const Hit& hit, Vec3 ray_dir) const;
     const ClosurePlan& plan(uint32_t object) const { return *plans_[object]; }
+    // Some object's closure is (partly) transparent: shadow rays must look at the hits.
+    bool has_pass_through() const { return has_pass_through_; }
     const Environment& environment() const { return scene_.environment; }
     const Scene& scene() const { return scene_; }
 
@@ -66,6 +68,7 @@ private:
     std::vector<AreaLight> area_lights_;
     std::vector<float> inv_area_;
     std::vector<std::vector<Vec3>> face_normals_;
+    bool has_pass_through_ = false;
 };
 
 }  // namespace cl::render

@@ -13,18 +13,30 @@ namespace {
 
 constexpr uint16_t kNoState = 0xffff;
 constexpr size_t kMaxSlots = 64;
-constexpr size_t kMaxFields = 64;
 
 // Per-thread scratch reused across materials: after warm-up a rewrite allocates only
-// what the arena itself grows by.
+// what the arena itself grows by. Nothing in it survives from one rewrite to the next
+// but capacity: run() resets every table.
 struct Scratch {
     std::vector<uint16_t> state;   // per input term id
     std::vector<uint32_t> fbeg;    // per input term id: offset into fields
-    std::vector<TermId> fields;    // field terms of every state computed so far
+    // Field values of every state computed so far. Values, not terms: a constant
+    // field is interned only if the realisation or a non-constant operation needs it.
+    std::vector<Val> fields;
     std::vector<uint8_t> reach;    // closure terms reachable from the roots
-    std::vector<TermId> consts, options;
+    std::vector<Val> slots;        // the bindings of the rule being tried
+    std::vector<TermId> consts;
     std::vector<double> option_values;
 };
+
+// A value as a slot or field keeps it: the arena does not tell -0 from +0, so
+// neither may the bindings (a sign of zero would otherwise leak across rules).
+Val canonical(Val v) {
+    if (v.is_const)
+        for (float& x : v.c.v)
+            if (x == 0.0f) x = 0.0f;
+    return v;
+}
 
 // A child operand of a cell: its state and the offset of its field terms.
 struct Operand {
@@ -39,13 +51,14 @@ public:
           rs_(rs),
           opt_(opt),
           s_(prepare(s, rs, opt)),
-          ev_(m, rs, s.consts.data(), s.options.data(), s.option_values.data()) {
+          ev_(m, rs, s.consts.data(), s.option_values.data()),
+          slots_(s_.slots.data()) {
         ev_.set_slots(slots_);
     }
 
     static Scratch& prepare(Scratch& s, const RuleSet& rs, const RewriteOptions& opt) {
         s.consts.assign(rs.consts.size(), kNoTerm);
-        s.options.assign(rs.options.size(), kNoTerm);
+        s.slots.resize(kMaxSlots);
         s.option_values.resize(rs.options.size());
         for (size_t i = 0; i < rs.options.size(); ++i) s.option_values[i] = rs.options[i].value;
         for (auto& [name, value] : opt.overrides) {
@@ -80,12 +93,14 @@ public:
 
     Operand operand(TermId id) const { return {s_.state[id], s_.fbeg[id]}; }
 
+    // The term of field i of an operand's normal form.
+    TermId field_term(const Operand& o, size_t i) { return ev_.term(s_.fields[o.fbeg + i]); }
+
     TermId realise(TermId id) {
         Operand o = operand(id);
         const NormalForm& nf = rs_.states[o.state];
-        TermId slots[kMaxFields];
-        for (size_t i = 0; i < nf.fields.size(); ++i) slots[i] = s_.fields[o.fbeg + i];
-        ev_.set_slots(slots);
+        // The realisation's slot i is field i: the fields are its slots as they lie.
+        ev_.set_slots(s_.fields.data() + o.fbeg);
         TermId r = ev_.eval(nf.realise_tmpl);
         ev_.set_slots(slots_);
         return r;
@@ -96,7 +111,8 @@ public:
 
 private:
     void visit(TermId id) {
-        const Term& t = m_.term(id);
+        // A copy: applying rules grows the arena, which may move its terms.
+        const Term t = m_.term(id);
         Operand out;
         switch (t.op) {
             case Op::Closure: {
@@ -164,10 +180,10 @@ private:
 
     bool try_rule(const Rule& r, bool swapped, TermId node, const Operand* kids, TermId weight, Operand& out) {
         for (const Binding& b : r.binds) {
-            TermId v;
+            Val v;
             switch (b.kind) {
-                case Binding::Arg: v = m_.kid(node, b.index); break;
-                case Binding::Weight: v = weight; break;
+                case Binding::Arg: v = ev_.of_term(m_.kid(node, b.index)); break;
+                case Binding::Weight: v = ev_.of_term(weight); break;
                 default: {
                     const Operand& k = kids[swapped ? b.child ^ 1 : b.child];
                     v = s_.fields[k.fbeg + b.index];
@@ -175,12 +191,12 @@ private:
                 }
             }
             if (b.equality) {
-                if (slots_[b.slot] != v) return false;
+                if (!same_value(slots_[b.slot], v)) return false;
             } else {
                 slots_[b.slot] = v;
             }
         }
-        for (auto& [slot, tmpl] : r.wheres) slots_[slot] = ev_.eval(tmpl);
+        for (auto& [slot, tmpl] : r.wheres) slots_[slot] = canonical(ev_.val(tmpl));
         for (const Guard& g : r.guards) {
             Val v = ev_.val(g.tmpl);  // a constant guard never touches the arena
             if (g.maybe ? (v.is_const && v.c.v[0] == 0) : (!v.is_const || v.c.v[0] == 0)) return false;
@@ -190,12 +206,12 @@ private:
             out = kids[k];
             return true;
         }
-        TermId vals[kMaxFields];
+        // Field templates read only the slots, so the values go straight to the end.
         size_t nf = r.field_tmpls.size();
-        for (size_t i = 0; i < nf; ++i) vals[i] = ev_.eval(r.field_tmpls[i]);
         out.state = r.result_state;
         out.fbeg = uint32_t(s_.fields.size());
-        s_.fields.insert(s_.fields.end(), vals, vals + nf);
+        s_.fields.resize(out.fbeg + nf);
+        for (size_t i = 0; i < nf; ++i) s_.fields[out.fbeg + i] = canonical(ev_.val(r.field_tmpls[i]));
         return true;
     }
 
@@ -204,7 +220,7 @@ private:
     const RewriteOptions& opt_;
     Scratch& s_;
     TemplateEval ev_;
-    TermId slots_[kMaxSlots] = {};
+    Val* slots_;
 };
 
 Scratch& thread_scratch() {
@@ -244,7 +260,7 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
         form.state = o.state;
         form.name = nf.name;
         form.fields.reserve(nf.fields.size());
-        for (size_t i = 0; i < nf.fields.size(); ++i) form.fields.emplace_back(nf.fields[i].name, s.fields[o.fbeg + i]);
+        for (size_t i = 0; i < nf.fields.size(); ++i) form.fields.emplace_back(nf.fields[i].name, pass.field_term(o, i));
         m.root = pass.realise(old_root);
         for (ShaderOutput& out : m.outputs)
             if (out.value == old_root) out.value = m.root;
@@ -253,8 +269,8 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
         if (out.value != kNoTerm && out.value < s.state.size() && s.state[out.value] != kNoState)
             out.value = pass.realise(out.value);
     for (const std::string& a : pass.approximated)
-        m.notes.push_back(fmt::format("approximated: opaque closure '{}' by target '{}'", a, rs.target));
-    if (approximated) *approximated = pass.approximated;
+        m.notes.push_back("approximated: opaque closure '" + a + "' by target '" + rs.target + "'");
+    if (approximated) *approximated = std::move(pass.approximated);
     if (applied) *applied = pass.applied;
     return form;
 }
@@ -266,10 +282,10 @@ RewriteResult rewrite(const Material& in, const RuleSet& rs, const RewriteOption
 }
 
 TermId build_template(Material& m, const RuleSet& rs, uint32_t tmpl) {
-    std::vector<TermId> consts(rs.consts.size(), kNoTerm), options(rs.options.size(), kNoTerm);
+    std::vector<TermId> consts(rs.consts.size(), kNoTerm);
     std::vector<double> values;
     for (const Option& o : rs.options) values.push_back(o.value);
-    TemplateEval ev(m, rs, consts.data(), options.data(), values.data());
+    TemplateEval ev(m, rs, consts.data(), values.data());
     return ev.eval(tmpl);
 }
 

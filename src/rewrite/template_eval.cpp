@@ -1,6 +1,9 @@
 #include "rewrite/template_eval.h"
 
 #include <algorithm>
+#include <cstddef>
+#include <new>
+#include <type_traits>
 
 namespace cl::rw {
 
@@ -22,11 +25,45 @@ Val const_val(Type t, const float f[3]) {
     return r;
 }
 
+// The constant a folder produced, typed as the template node says.
+Val folded(FoldValue out, Type t) {
+    out.type = t;
+    Val r;
+    r.is_const = true;
+    r.c = normalised(out);
+    return r;
+}
+
+bool const_zero(const Val& v) { return v.is_const && v.c.v[0] == 0 && v.c.v[1] == 0 && v.c.v[2] == 0; }
+bool const_one(const Val& v) { return v.is_const && v.c.v[0] == 1 && v.c.v[1] == 1 && v.c.v[2] == 1; }
+
+// Uninitialised stack storage for up to N values. A plain `Val a[N]` runs every
+// element's default initialisers on each call of the recursive evaluator, which
+// profiling showed to cost more than the evaluation itself.
+template <class T, size_t N>
+class Buffer {
+public:
+    void set(size_t i, const T& v) { new (raw_ + i * sizeof(T)) T(v); }
+    T& operator[](size_t i) { return *std::launder(reinterpret_cast<T*>(raw_ + i * sizeof(T))); }
+    const T* data() { return std::launder(reinterpret_cast<const T*>(raw_)); }
+
+private:
+    static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
+    alignas(T) std::byte raw_[N * sizeof(T)];
+};
+
+constexpr size_t kMaxFoldArgs = 8;
+
 }  // namespace
 
-TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, TermId* option_cache,
-                           const double* option_values)
-    : m_(m), rs_(rs), consts_(const_cache), options_(option_cache), option_values_(option_values) {
+bool same_value(const Val& a, const Val& b) {
+    if (a.is_const != b.is_const) return false;
+    if (!a.is_const) return a.id == b.id;
+    return a.c.type == b.c.type && a.c.v[0] == b.c.v[0] && a.c.v[1] == b.c.v[1] && a.c.v[2] == b.c.v[2];
+}
+
+TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, const double* option_values)
+    : m_(m), rs_(rs), consts_(const_cache), option_values_(option_values) {
     std::fill(std::begin(globals_), std::end(globals_), kNoTerm);
 }
 
@@ -71,7 +108,7 @@ Val TemplateEval::val(uint32_t node) {
     const TNode& t = rs_.tnodes[node];
     const uint32_t* k = rs_.tkids.data() + t.kids;
     switch (t.op) {
-        case TOp::Slot: return of_term(slots_[t.a]);
+        case TOp::Slot: return slots_[t.a];
         case TOp::Const: {
             const ConstValue& v = rs_.consts[t.a];
             if (v.type == Type::Int) {
@@ -90,49 +127,13 @@ Val TemplateEval::val(uint32_t node) {
             if (g == kNoTerm) g = m_.global(GlobalId(t.a));
             return of_term(g);
         }
-        case TOp::Call: {
-            Val a[kMaxArgs];
-            size_t n = std::min<size_t>(t.nkids, kMaxArgs);
-            bool all_const = n > 0 && n <= 8;
-            for (size_t i = 0; i < n; ++i) {
-                a[i] = val(k[i]);
-                all_const = all_const && a[i].is_const;
-            }
-            Fn fn = Fn(t.a);
-            if (all_const && builtin_info(fn).foldable) {
-                FoldValue in[8], out;
-                for (size_t i = 0; i < n; ++i) in[i] = a[i].c;
-                if (fold_builtin(fn, t.type, std::span<const FoldValue>(in, n), out)) {
-                    Val r;
-                    r.is_const = true;
-                    r.c = out;
-                    r.c.type = t.type;
-                    r.c = normalised(r.c);
-                    return r;
-                }
-            }
-            TermId ids[kMaxArgs];
-            for (size_t i = 0; i < n; ++i) ids[i] = term(a[i]);
-            if ((fn == Fn::Eq || fn == Fn::Ne) && n == 2 && m_.term(ids[0]).type == Type::String) {
-                // Strings are interned, so equal constants are the same term.
-                bool both_const = m_.is_const(ids[0]) && m_.is_const(ids[1]);
-                if (ids[0] == ids[1] || both_const) return of_term(m_.const_int((ids[0] == ids[1]) == (fn == Fn::Eq)));
-            }
-            return of_term(m_.call(fn, t.type, std::span<const TermId>(ids, n)));
-        }
+        case TOp::Call: return call(t, k);
         case TOp::Convert: {
             Val x = val(k[0]);
             if (x.is_const ? x.c.type == t.type : m_.term(x.id).type == t.type) return x;
             if (x.is_const) {
                 FoldValue out;
-                if (fold_builtin(Fn::Cast, t.type, std::span<const FoldValue>(&x.c, 1), out)) {
-                    Val r;
-                    r.is_const = true;
-                    r.c = out;
-                    r.c.type = t.type;
-                    r.c = normalised(r.c);
-                    return r;
-                }
+                if (fold_builtin(Fn::Cast, t.type, std::span<const FoldValue>(&x.c, 1), out)) return folded(out, t.type);
             }
             return of_term(m_.convert(term(x), t.type));
         }
@@ -143,15 +144,7 @@ Val TemplateEval::val(uint32_t node) {
             return of_term(m_.call(Fn::Select, t.type, a));
         }
         case TOp::Same: {
-            Val a = val(k[0]), b = val(k[1]);
-            bool same;
-            if (a.is_const && b.is_const)
-                same = a.c.type == b.c.type && a.c.v[0] == b.c.v[0] && a.c.v[1] == b.c.v[1] && a.c.v[2] == b.c.v[2];
-            else if (a.is_const != b.is_const)
-                same = false;
-            else
-                same = a.id == b.id;
-            float f[3] = {same ? 1.0f : 0.0f, 0, 0};
+            float f[3] = {same_value(val(k[0]), val(k[1])) ? 1.0f : 0.0f, 0, 0};
             return const_val(Type::Int, f);
         }
         case TOp::ArrayMean: {
@@ -159,12 +152,13 @@ Val TemplateEval::val(uint32_t node) {
             const Term& xt = m_.term(x);
             if (xt.op != Op::Call || xt.fn() != Fn::MakeArray || xt.nkids == 0)
                 return of_term(m_.const_color(0.5f, 0.5f, 0.5f));
+            const uint16_t n = xt.nkids;  // xt moves when the arena grows below
             TermId acc = m_.convert(m_.kid(x, 0), Type::Color);
-            for (uint16_t i = 1; i < xt.nkids; ++i) {
+            for (uint16_t i = 1; i < n; ++i) {
                 TermId a[2] = {acc, m_.convert(m_.kid(x, i), Type::Color)};
                 acc = m_.call(Fn::Add, Type::Color, a);
             }
-            float w = 1.0f / xt.nkids;
+            float w = 1.0f / n;
             TermId a[2] = {acc, m_.const_color(w, w, w)};
             return of_term(m_.call(Fn::Mul, Type::Color, a));
         }
@@ -174,10 +168,7 @@ Val TemplateEval::val(uint32_t node) {
             for (size_t i = 0; i < n; ++i) a[i] = eval(k[i]);
             return of_term(m_.closure(uint32_t(t.a), std::span<const TermId>(a, n)));
         }
-        case TOp::Scale: {
-            TermId w = eval(k[0]);
-            return of_term(m_.scale(w, eval(k[1])));
-        }
+        case TOp::Scale: return scale(k);
         case TOp::Add: {
             TermId a = eval(k[0]);
             return of_term(m_.add(a, eval(k[1])));
@@ -189,6 +180,41 @@ Val TemplateEval::val(uint32_t node) {
         case TOp::Null: return of_term(m_.null_closure());
     }
     return of_term(m_.null_closure());
+}
+
+Val TemplateEval::call(const TNode& t, const uint32_t* k) {
+    Buffer<Val, kMaxArgs> a;
+    size_t n = std::min<size_t>(t.nkids, kMaxArgs);
+    bool all_const = n > 0 && n <= kMaxFoldArgs;
+    for (size_t i = 0; i < n; ++i) {
+        a.set(i, val(k[i]));
+        all_const = all_const && a[i].is_const;
+    }
+    Fn fn = Fn(t.a);
+    if (all_const && builtin_info(fn).foldable) {
+        Buffer<FoldValue, kMaxFoldArgs> in;
+        for (size_t i = 0; i < n; ++i) in.set(i, a[i].c);
+        FoldValue out;
+        if (fold_builtin(fn, t.type, std::span<const FoldValue>(in.data(), n), out)) return folded(out, t.type);
+    }
+    TermId ids[kMaxArgs];
+    for (size_t i = 0; i < n; ++i) ids[i] = term(a[i]);
+    if ((fn == Fn::Eq || fn == Fn::Ne) && n == 2 && m_.term(ids[0]).type == Type::String) {
+        // Strings are interned, so equal constants are the same term.
+        bool both_const = m_.is_const(ids[0]) && m_.is_const(ids[1]);
+        if (ids[0] == ids[1] || both_const) return of_term(m_.const_int((ids[0] == ids[1]) == (fn == Fn::Eq)));
+    }
+    return of_term(m_.call(fn, t.type, std::span<const TermId>(ids, n)));
+}
+
+Val TemplateEval::scale(const uint32_t* k) {
+    // Material::scale returns the null closure for a zero weight and the closure for a
+    // unit weight; deciding on the folded weight first skips building what it drops.
+    Val w = val(k[0]);
+    if (const_zero(w)) return of_term(m_.null_closure());
+    if (const_one(w)) return val(k[1]);
+    TermId wt = term(w);
+    return of_term(m_.scale(wt, eval(k[1])));
 }
 
 }  // namespace cl::rw

@@ -8,6 +8,8 @@
 // non-constant operation). Folding uses the arena's own folder (fold_builtin) with the
 // arena's conversions, so the terms built are exactly those the Material builder would
 // build. No allocation: the caller owns the slot array and the caches.
+// A scaled closure whose weight folds to 0 is not built at all (Material::scale would
+// drop it anyway), so realising a normal form with empty lobes costs nothing for them.
 #include "algebra/fold.h"
 #include "algebra/material.h"
 #include "rewrite/rule_set.h"
@@ -20,27 +22,32 @@ struct Val {
     FoldValue c;          // the value when is_const (type, broadcast scalars)
 };
 
+// Whether two values would be the same term: equal constants (hash-consing merges
+// them) or the identical term.
+bool same_value(const Val& a, const Val& b);
+
 class TemplateEval {
 public:
     static constexpr size_t kMaxArgs = 48;
 
-    TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, TermId* option_cache, const double* option_values);
+    TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, const double* option_values);
 
-    void set_slots(const TermId* slots) { slots_ = slots; }
+    void set_slots(const Val* slots) { slots_ = slots; }
     Val val(uint32_t node);
     TermId eval(uint32_t node) { return term(val(node)); }
     TermId term(const Val& v);
+    Val of_term(TermId t) const;
 
 private:
-    Val of_term(TermId t) const;
     TermId constant(int32_t index);
+    Val call(const TNode& t, const uint32_t* kids);
+    Val scale(const uint32_t* kids);
 
     Material& m_;
     const RuleSet& rs_;
     TermId* consts_;
-    TermId* options_;
     const double* option_values_;
-    const TermId* slots_ = nullptr;
+    const Val* slots_ = nullptr;
     TermId globals_[size_t(GlobalId::Count)];
 };
 

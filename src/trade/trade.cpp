@@ -3,26 +3,21 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 
 #include "metrics/flip.h"
 #include "metrics/image_error.h"
 #include "render/material_loader.h"
+#include "render/image.h"
 #include "render/renderer.h"
 #include "render/scene.h"
 #include "render/world.h"
 #include "rewrite/rewriter.h"
+#include "trade/scene_footprint.h"
 
 namespace cl::trade {
 
 namespace {
-
-metrics::RgbImage to_metrics(const render::ImageRgb& im) {
-    metrics::RgbImage out;
-    out.width = im.width;
-    out.height = im.height;
-    out.rgb = im.data;
-    return out;
-}
 
 size_t reachable_terms(const Material& m) {
     if (m.root == kNoTerm) return 0;
@@ -45,13 +40,15 @@ struct Rendered {
     double seconds = 0, ns_per_sample = 0;
 };
 
-Rendered render_twice(render::Scene& scene, const Material& mat, const TradeOptions& opt, int spp, uint64_t seed_base) {
+// Renders `seeds` independent images (seed_base, seed_base + 1, ...); a is the first.
+Rendered render_seeds(render::Scene& scene, const Material& mat, const TradeOptions& opt, int spp, uint64_t seed_base,
+                      int seeds = 2) {
     scene.objects[0].material = std::make_unique<Material>(mat);
     render::World world(scene, eval::CompileOptions{});
     Rendered r;
     double thread_seconds = 0;
     uint64_t samples = 0;
-    for (int k = 0; k < 2; ++k) {
+    for (int k = 0; k < seeds; ++k) {
         render::RenderOptions ro;
         ro.width = opt.width;
         ro.height = opt.height;
@@ -61,19 +58,13 @@ Rendered render_twice(render::Scene& scene, const Material& mat, const TradeOpti
         ro.progress = false;
         render::RenderStats st;
         render::ImageRgb img = render::render(world, ro, &st);
-        (k == 0 ? r.a : r.b) = to_metrics(img);
+        (k == 0 ? r.a : r.b) = render::to_metrics(img);
         r.seconds += st.seconds;
         thread_seconds += st.seconds * std::max(1, st.threads);
         samples += st.samples;
     }
     r.ns_per_sample = samples ? thread_seconds * 1e9 / double(samples) : 0;
     return r;
-}
-
-metrics::RgbImage mean_image(const metrics::RgbImage& a, const metrics::RgbImage& b) {
-    metrics::RgbImage m = a;
-    for (size_t i = 0; i < m.rgb.size(); ++i) m.rgb[i] = 0.5f * (a.rgb[i] + b.rgb[i]);
-    return m;
 }
 
 double median_rewrite_us(const Material& original, const rw::RuleSet& rs, int repeats) {
@@ -100,13 +91,20 @@ MaterialTrade measure_material(const std::string& path, const std::vector<const 
     std::unique_ptr<Material> original = load_shader_file(path, sm, diag, fo);
     if (!original || original->root == kNoTerm) {
         out.error = original ? path + ": error: the shader produces no closure" : diag.format_all();
+        out.bad_input = true;
         return out;
     }
     auto scene = render::load_scene(opt.scene_path, render::load_material_with_frontend, sm, diag);
     if (!scene || scene->objects.empty()) {
         out.error = scene ? opt.scene_path + ": error: the scene has no object to put the material on" : diag.format_all();
+        out.bad_input = true;
         return out;
     }
+    BakeCostOptions bake_opt;
+    bake_opt.screen_pixels = out.screen_pixels =
+        screen_pixels(*scene, 0, opt.width ? opt.width : scene->film.width, opt.height ? opt.height : scene->film.height);
+    bake_opt.mesh_path = object_mesh_path(*scene, 0);
+    bake_opt.threads = opt.threads;
     try {
         // The levels: the original and its rewrite to each target.
         std::vector<std::pair<std::string, Material>> levels;
@@ -120,9 +118,9 @@ MaterialTrade measure_material(const std::string& path, const std::vector<const 
             levels.emplace_back(rs->target, std::move(r.material));
         }
         // Reference: the original at reference_factor x spp, two seeds.
-        Rendered ref = render_twice(*scene, levels[0].second, opt, opt.spp * opt.reference_factor, 1000);
-        metrics::RgbImage ref_mean = mean_image(ref.a, ref.b);
-        double original_ns = 0, original_seconds = 0;
+        Rendered ref = render_seeds(*scene, levels[0].second, opt, opt.spp * opt.reference_factor, 1000);
+        metrics::RgbImage ref_mean = metrics::mean_of(ref.a, ref.b);
+        double original_ns = 0;
         for (size_t i = 0; i < levels.size(); ++i) {
             LevelMeasure lm;
             lm.level = levels[i].first;
@@ -130,28 +128,31 @@ MaterialTrade measure_material(const std::string& path, const std::vector<const 
             lm.simplify_us = rewrite_us[i];
             lm.lobes = levels[i].second.root == kNoTerm ? 0 : levels[i].second.summands(levels[i].second.root).size();
             lm.terms = reachable_terms(levels[i].second);
-            Rendered r = render_twice(*scene, levels[i].second, opt, opt.spp, 1);
+            if (opt.bake) {
+                bake_opt.label = std::filesystem::path(path).stem().string() + "_" + lm.level;
+                lm.bake = measure_bake_cost(levels[i].second, bake_opt);
+            }
+            Rendered r = render_seeds(*scene, levels[i].second, opt, opt.spp, 1);
             lm.render_seconds = r.seconds;
             lm.ns_per_sample = r.ns_per_sample;
-            if (i == 0) {
-                original_ns = r.ns_per_sample;
-                original_seconds = r.seconds;
-            }
+            if (i == 0) original_ns = r.ns_per_sample;
             lm.speedup = r.ns_per_sample > 0 ? original_ns / r.ns_per_sample : 1;
             metrics::BiasNoise bn = metrics::bias_and_noise(ref.a, ref.b, r.a, r.b);
             lm.relmse = bn.of_means.relmse;
             lm.relmse_bias = bn.relmse_bias;
             lm.bias_significant = bn.significant;
-            metrics::RgbImage mean = mean_image(r.a, r.b);
+            metrics::RgbImage mean = metrics::mean_of(r.a, r.b);
             lm.flip_mean = metrics::hdr_flip(ref_mean, mean).mean;
-            // Equal time: the samples this level affords in the original's render time.
-            double ratio = r.seconds > 0 ? original_seconds / r.seconds : 1;
-            lm.equal_time_spp = std::clamp(static_cast<int>(std::lround(opt.spp * ratio)), 1, opt.spp * 16);
-            if (i == 0 || lm.equal_time_spp == opt.spp) {
-                lm.equal_time_relmse = metrics::compare_images(ref_mean, r.a).relmse;
-            } else {
-                Rendered et = render_twice(*scene, levels[i].second, opt, lm.equal_time_spp, 7);
-                lm.equal_time_relmse = metrics::compare_images(ref_mean, et.a).relmse;
+            // Equal time: the samples this level affords in the original's time per
+            // sample (thread-seconds, so less sensitive to other load than wall time).
+            if (opt.equal_time) {
+                lm.equal_time_spp = std::clamp(static_cast<int>(std::lround(opt.spp * lm.speedup)), 1, opt.spp * 16);
+                if (i == 0 || lm.equal_time_spp == opt.spp) {
+                    lm.equal_time_relmse = metrics::compare_images(ref_mean, r.a).relmse;
+                } else {
+                    Rendered et = render_seeds(*scene, levels[i].second, opt, lm.equal_time_spp, 7, 1);
+                    lm.equal_time_relmse = metrics::compare_images(ref_mean, et.a).relmse;
+                }
             }
             out.levels.push_back(lm);
             out.images.push_back(std::move(mean));

@@ -9,6 +9,7 @@
 
 #include "metrics/image.h"
 #include "rewrite/rule_set.h"
+#include "trade/bake_cost.h"
 
 namespace cl::trade {
 
@@ -20,6 +21,8 @@ struct TradeOptions {
     int reference_factor = 4;    // the original is also rendered at spp * factor as the reference
     int simplify_repeats = 50;   // rewrite timings: median over this many runs
     std::vector<std::string> targets;  // rule targets, richest first (default: the LOD chain)
+    bool bake = true;            // measure each level's bake cost (trade/bake_cost.h)
+    bool equal_time = true;      // also render each level at the original's time
 };
 
 struct LevelMeasure {
@@ -37,12 +40,15 @@ struct LevelMeasure {
     double flip_mean = 0;         // HDR-FLIP mean against the reference
     int equal_time_spp = 0;
     double equal_time_relmse = 0; // relMSE against the reference at the original's time
+    BakeCost bake;                // bake time and texture memory at the scene's screen size
 };
 
 struct MaterialTrade {
     std::string material;  // path
     bool ok = false;
+    bool bad_input = false;  // the error is the input's (parse, scene), not a failure to measure
     std::string error;
+    int screen_pixels = 0;   // pixels across the object: what the bake resolution follows
     std::vector<LevelMeasure> levels;
     std::vector<metrics::RgbImage> images;  // one per level (mean of the two seeds)
 };

@@ -9,7 +9,10 @@
 // file I/O, inputs resident) for that graph and for 4 octaves of perlin noise
 // mixing two colours. Figures are medians over the runs.
 //
-// Usage: bench_bake [runs=5] [threads=2] [size=2048]
+// The load average is printed before and after (the machine may be shared).
+//
+// Usage: bench_bake [runs=5] [threads=2] [size=2048] [all|compute]
+//   compute: only the compute-only figures (quick, for work on the evaluator)
 #include <OpenImageIO/imageio.h>
 #include <Imath/half.h>
 #include <fmt/format.h>
@@ -18,11 +21,13 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <ctime>
 #include <sys/resource.h>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <random>
 #include <string>
@@ -103,6 +108,13 @@ std::vector<Imath::half> expected(const std::string& a, const std::string& b, in
     return h;
 }
 
+std::string load_average() {
+    std::ifstream f("/proc/loadavg");
+    std::string a, b, c;
+    f >> a >> b >> c;
+    return a.empty() ? "n/a" : a + " " + b + " " + c;
+}
+
 // Process CPU seconds (all threads): on a shared machine, wall time also counts
 // other people's work, CPU time does not.
 double cpu_seconds() {
@@ -148,6 +160,16 @@ Graph perlin_graph() {
     return g;
 }
 
+double thread_cpu_seconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// CPU seconds the workers spent inside compute_only's row loop: the process CPU time
+// also counts TBB's idle spinning, which on a short job is a large share.
+std::atomic<double> g_work_cpu{0};
+
 // Evaluates root over the size^2 texel grid into a float RGB buffer, rows in parallel.
 void compute_only(const eval::Program& p, int size, std::vector<float>& out) {
     struct Row {
@@ -157,6 +179,7 @@ void compute_only(const eval::Program& p, int size, std::vector<float>& out) {
     tbb::enumerable_thread_specific<Row> rows;
     out.resize(size_t(size) * size * 3);
     tbb::parallel_for(tbb::blocked_range<int>(0, size, 4), [&](const tbb::blocked_range<int>& rr) {
+        const double c0 = thread_cpu_seconds();
         Row& w = rows.local();
         w.u.resize(size), w.v.resize(size), w.r.resize(size), w.g.resize(size), w.b.resize(size);
         for (int x = 0; x < size; ++x) w.u[x] = eval::texel_center(x, size);
@@ -169,6 +192,7 @@ void compute_only(const eval::Program& p, int size, std::vector<float>& out) {
             float* dst = out.data() + size_t(y) * size * 3;
             for (int x = 0; x < size; ++x) dst[3 * x] = w.r[x], dst[3 * x + 1] = w.g[x], dst[3 * x + 2] = w.b[x];
         }
+        g_work_cpu.fetch_add(thread_cpu_seconds() - c0);
     });
 }
 
@@ -178,6 +202,7 @@ int main(int argc, char** argv) {
     const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
     const int threads = argc > 2 ? std::max(1, std::atoi(argv[2])) : 2;
     const int size = argc > 3 ? std::max(16, std::atoi(argv[3])) : 2048;
+    const bool compute_only_mode = argc > 4 && std::string(argv[4]) == "compute";
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, size_t(threads));
     OIIO::attribute("threads", threads);
     OIIO::attribute("exr_threads", threads);
@@ -190,7 +215,8 @@ int main(int argc, char** argv) {
     const double mpix = double(size) * size / 1e6;
     fmt::print("bench_bake: inputs 2 x {0}x{0} float RGB EXR (zip), output half RGB, {1} threads, median of {2} runs\n",
                size, threads, runs);
-    fmt::print("graph: clamp(0.7 * texture(a.exr, u, v) + 0.5 * texture(b.exr, u, v), 0, 1)\n\n");
+    fmt::print("graph: clamp(0.7 * texture(a.exr, u, v) + 0.5 * texture(b.exr, u, v), 0, 1)\n");
+    fmt::print("load average (1, 5, 15 min) at start: {}\n\n", load_average());
     const std::vector<Imath::half> result = expected(a, b, size);
     fmt::print("Mpx/s by wall clock; in brackets by CPU time x threads (the machine is shared: wall time\n"
                "also counts other processes, CPU time does not).\n");
@@ -201,6 +227,7 @@ int main(int argc, char** argv) {
 
     const bool have_oiiotool = std::system("oiiotool --version > /dev/null 2>&1") == 0;
     for (const char* comp : {"zip", "none"}) {
+        if (compute_only_mode) break;
         const std::string out_floor = (dir / fmt::format("floor_{}.exr", comp)).string();
         Timing t_floor = median_seconds(runs, [&] { io_floor(a, b, out_floor, size, comp, result); });
         std::string cl_out;
@@ -243,7 +270,24 @@ int main(int argc, char** argv) {
     }
     fmt::print("  goal: cl/floor <= 1.2 (about 2x oiiotool with zip, 3x uncompressed)\n\n");
 
-    // Compute only: inputs resident (a warm-up run loads them), no file output.
+    // Compute only: inputs resident (a warm-up run loads them), no file output. In
+    // braces: by the workers' own CPU time x threads (median of runs), the figure an
+    // idle machine would show by wall clock.
+    fmt::print("\ncompute only: wall [process CPU] {{worker CPU}}\n");
+    std::vector<double> work;
+    auto work_fig = [&](const Timing&) {
+        std::sort(work.begin(), work.end());
+        double w = work.empty() ? 0 : work[work.size() / 2];
+        work.clear();
+        return fmt::format("{:7.1f}", w > 0 ? mpix * threads / w : 0.0);
+    };
+    auto timed = [&](const std::function<void()>& f) {
+        return [&work, f] {
+            g_work_cpu = 0;
+            f();
+            work.push_back(g_work_cpu.load());
+        };
+    };
     std::vector<float> buf;
     {
         Graph g = simple_graph(a, b);
@@ -254,18 +298,19 @@ int main(int argc, char** argv) {
         std::vector<TermId> roots = {g.root};
         eval::Program p = eval::Program::compile(g.m, roots, co);
         compute_only(p, size, buf);
-        Timing t = median_seconds(runs, [&] { compute_only(p, size, buf); });
-        fmt::print("compute only, texture graph:                      {}  Mpx/s  (goal >= 600; direct texel lanes {:.0f}%)\n",
-                   fig(t), 100.0 * double(cache.direct_lanes()) /
+        Timing t = median_seconds(runs, timed([&] { compute_only(p, size, buf); }));
+        fmt::print("compute only, texture graph:                      {} {{{}}}  Mpx/s  (goal >= 600; direct texel lanes {:.0f}%)\n",
+                   fig(t), work_fig(t), 100.0 * double(cache.direct_lanes()) /
                                double(std::max<size_t>(1, cache.direct_lanes() + cache.filtered_lanes())));
     }
     {
         Graph g = perlin_graph();
         std::vector<TermId> roots = {g.root};
         eval::Program p = eval::Program::compile(g.m, roots);
-        Timing t = median_seconds(runs, [&] { compute_only(p, size, buf); });
-        fmt::print("compute only, 4-octave perlin mixing two colours: {}  Mpx/s\n", fig(t));
+        Timing t = median_seconds(runs, timed([&] { compute_only(p, size, buf); }));
+        fmt::print("compute only, 4-octave perlin mixing two colours: {} {{{}}}  Mpx/s\n", fig(t), work_fig(t));
     }
+    fmt::print("load average at end: {}\n", load_average());
     fs::remove_all(dir);
     return 0;
 }

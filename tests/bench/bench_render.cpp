@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,14 @@ double cpu_seconds() {
     timespec ts;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// The 1, 5 and 15 minute load averages, to judge how loaded the machine was.
+std::string load_average() {
+    std::ifstream in("/proc/loadavg");
+    std::string a, b, c;
+    in >> a >> b >> c;
+    return a + " " + b + " " + c;
 }
 
 struct Measure {
@@ -66,11 +75,14 @@ int main(int argc, char** argv) {
         }
     }
     if (cases.empty())
-        cases = {"furnace_diffuse_0p5", "env_diffuse_color", "env_gold_ggx_0p3", "env_glass_ggx_0p3",
+        cases = {"furnace_diffuse_0p5", "const_textured_sphere", "uv_quad_quadrants", "env_diffuse_color",
+                 "env_gold_ggx_0p05",   "env_gold_ggx_0p3",      "env_gold_ggx_0p7",  "env_gold_smooth",
+                 "env_mirror",          "env_glass_ggx_0p3",     "env_glass_smooth",  "env_direct_view",
                  "area_diffuse_ground", "area_gold_ggx_0p3_ground", "diffuse3"};
     const std::string ref_dir = std::string(CL_SHARED_DIR) + "/reference";
     const std::string scene_dir = std::string(CL_SOURCE_DIR) + "/tests/reference";
-    std::printf("median of %d runs, %d spp, 256x256 unless noted\n", runs, spp);
+    std::printf("median of %d runs, %d spp, 256x256 unless noted; load average at start: %s\n", runs, spp,
+                load_average().c_str());
     std::printf("%-26s %3s %8s %8s %10s %10s %10s %10s %8s %8s %12s %12s\n", "scene", "thr", "wall s", "cpu s",
                 "Msamp/s", "Mrays/s", "Msamp/cpu", "Mrays/cpu", "vs26M", "vs9M", "t@ref spp", "Mitsuba s");
     for (const std::string& name : cases) {
@@ -102,6 +114,7 @@ int main(int argc, char** argv) {
             std::fflush(stdout);
         }
     }
+    std::printf("load average at end: %s\n", load_average().c_str());
     std::printf("M*/cpu = per CPU-second x threads (the rate on an otherwise idle machine);\n"
                 "vs26M = (Mrays/cpu) / 26 (raw Embree), vs9M = (Msamp/cpu) / 9 (minimal 3-segment path tracer);\n"
                 "t@ref spp = idle-machine time extrapolated to the case's spp, to compare with Mitsuba's.\n");

@@ -1,19 +1,30 @@
 // bench_rewrite: microseconds per material for the table-driven rewriter, single
-// thread, over the corpus (shaders/ and ../shared/corpus). Prints, per target:
-//   rewrite (hot)        rewrite_in_place on a fresh copy (the copy is not timed)
-//   copy+rewrite (hot)   rw::rewrite(), which copies the input arena first
-//   parse+rewrite+emit   load_shader_file + rewrite + emit_osl, cold file cache aside
-// as the median and p95 over materials of each material's median over repetitions,
-// and the ratio to the 1 ms per material of Kettner 2017 (2.6 GHz Core i7).
-// Usage: bench_rewrite [--reps N] [--limit M] [DIR...]
+// thread, per corpus and per target. Prints, for each:
+//   rewrite alone (hot)   rewrite_in_place on a fresh copy of the parsed input (the copy
+//                         is not timed; every repetition rewrites from scratch)
+//   copy+rewrite (hot)    rw::rewrite(), which copies the input arena first
+//   parse+rewrite+emit    load_shader_file + rewrite + emit_osl
+// as the median and p95 over materials of each material's median over repetitions, and
+// the ratio to the 1 ms per material of Kettner 2017 (2.6 GHz Core i7). The goal of
+// issue 3 is a rewrite-alone median of at most 2 us (>= 500x the paper).
+// Ends with the process CPU time and the load average, since the wall-clock medians
+// of a shared machine are pessimistic.
+//
+// Usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [CORPUS...]
+// A CORPUS is a directory (every .osl below it) or a manifest file (one path a line,
+// relative to the manifest's folder). Default: shaders/manifest.txt and ../shared/corpus.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,10 +36,10 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr double kPaperUs = 1000.0;  // Kettner 2017: 1-2 ms per material; the anchor is 1 ms
+const char* const kTargets[] = {"diffuse", "glossy_diffuse", "metallic_roughness"};
 
-double us_since(Clock::time_point t0) {
-    return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-}
+double us_since(Clock::time_point t0) { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); }
 
 double percentile(std::vector<double> v, double p) {
     if (v.empty()) return 0;
@@ -53,37 +64,42 @@ bool loads_safely(const std::string& path) {
     return !WIFSIGNALED(status);
 }
 
+// The .osl files of a corpus: a manifest's entries or a directory's files, sorted.
+std::vector<std::string> corpus_files(const std::string& corpus) {
+    std::vector<std::string> files;
+    std::error_code ec;
+    if (std::filesystem::is_directory(corpus, ec)) {
+        for (auto& e : std::filesystem::recursive_directory_iterator(corpus, ec))
+            if (e.is_regular_file() && e.path().extension() == ".osl") files.push_back(e.path().string());
+    } else {
+        std::ifstream in(corpus);
+        std::filesystem::path base = std::filesystem::path(corpus).parent_path();
+        for (std::string line; std::getline(in, line);) {
+            while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+            if (!line.empty() && line[0] != '#') files.push_back((base / line).lexically_normal().string());
+        }
+    }
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
 struct Input {
     std::string path;
     std::unique_ptr<cl::Material> material;
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Settings {
     int reps = 201;
+    int full_reps = 5;
     size_t limit = 0;
-    std::vector<std::string> dirs;
-    for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-        else if (!std::strcmp(argv[i], "--limit") && i + 1 < argc) limit = size_t(std::atol(argv[++i]));
-        else dirs.push_back(argv[i]);
-    }
-    if (dirs.empty()) dirs = {CL_SHADERS_DIR, std::string(CL_SHARED_DIR) + "/corpus"};
+    bool full = true;
+};
 
-    std::vector<std::string> files;
-    for (const std::string& d : dirs) {
-        std::error_code ec;
-        if (!std::filesystem::is_directory(d, ec)) continue;
-        for (auto& e : std::filesystem::recursive_directory_iterator(d, ec))
-            if (e.is_regular_file() && e.path().extension() == ".osl") files.push_back(e.path().string());
-    }
-    std::sort(files.begin(), files.end());
-    if (limit && files.size() > limit) files.resize(limit);
-
+std::vector<Input> load_corpus(const std::string& corpus, const Settings& set) {
+    std::vector<std::string> files = corpus_files(corpus);
+    if (set.limit && files.size() > set.limit) files.resize(set.limit);
     std::vector<Input> inputs;
-    size_t failed = 0;
-    size_t crashed = 0;
+    size_t failed = 0, crashed = 0;
     for (const std::string& f : files) {
         if (!loads_safely(f)) {
             std::fprintf(stderr, "bench_rewrite: skipped %s: the front-end crashes on it\n", f.c_str());
@@ -99,63 +115,115 @@ int main(int argc, char** argv) {
         }
         inputs.push_back({f, std::move(m)});
     }
-    std::printf("bench_rewrite: %zu materials (%zu files, %zu without a closure or not parsed, %zu crash the front-end), "
-                "%d reps, 1 thread\n",
-                inputs.size(), files.size(), failed, crashed, reps);
-    if (inputs.empty()) return 1;
+    std::printf("\ncorpus %s: %zu materials (%zu files, %zu without a closure or not parsed, %zu crash the front-end)\n",
+                corpus.c_str(), inputs.size(), files.size(), failed, crashed);
+    return inputs;
+}
 
-    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+void print_row(const char* what, const std::vector<double>& per_material) {
+    double med = percentile(per_material, 0.5);
+    std::printf("    %-22s median %8.2f us   p95 %8.2f us   paper 1 ms / median = %.1fx\n", what, med,
+                percentile(per_material, 0.95), kPaperUs / med);
+}
+
+// Runs every target over one corpus; returns false if a rewrite or emit failed.
+bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, const Settings& set) {
+    for (const char* name : kTargets) {
         cl::SourceManager sm;
         cl::Diagnostics diag(sm);
         auto rs = cl::rw::load_rule_set(cl::rw::rules_path_for_target(name), sm, diag);
         if (!rs) {
             diag.print(stderr);
-            return 1;
+            return false;
         }
         std::vector<double> hot, hot_copy, full;
         size_t terms = 0;
+        cl::rw::RewriteOptions opt;
+        std::vector<double> t_hot(size_t(set.reps)), t_copy(size_t(set.reps)), t_full(size_t(set.full_reps));
         for (const Input& in : inputs) {
             terms += in.material->size();
-            std::vector<double> t_hot, t_copy;
-            cl::rw::RewriteOptions opt;
-            for (int r = 0; r < reps; ++r) {
-                cl::Material m = *in.material;  // untimed: rewrite_in_place needs a fresh input
+            for (int r = 0; r < set.reps; ++r) {
+                cl::Material m = *in.material;  // untimed: every repetition rewrites a fresh input
                 auto t0 = Clock::now();
                 cl::rw::rewrite_in_place(m, *rs, opt);
-                t_hot.push_back(us_since(t0));
+                t_hot[size_t(r)] = us_since(t0);
             }
-            for (int r = 0; r < reps; ++r) {
+            for (int r = 0; r < set.reps; ++r) {
                 auto t0 = Clock::now();
                 cl::rw::RewriteResult res = cl::rw::rewrite(*in.material, *rs, opt);
-                t_copy.push_back(us_since(t0));
-                if (res.form.state < 0) return 1;
+                t_copy[size_t(r)] = us_since(t0);
+                if (res.form.state < 0) return false;
             }
             hot.push_back(percentile(t_hot, 0.5));
             hot_copy.push_back(percentile(t_copy, 0.5));
-            std::vector<double> t_full;
-            for (int r = 0; r < 5; ++r) {
+            if (!set.full) continue;
+            for (int r = 0; r < set.full_reps; ++r) {
                 cl::SourceManager sm2;
                 cl::Diagnostics d2(sm2);
                 auto t0 = Clock::now();
                 auto m = cl::load_shader_file(in.path, sm2, d2);
                 cl::rw::RewriteResult res = cl::rw::rewrite(*m, *rs, opt);
                 std::string osl = cl::emit_osl(res.material);
-                t_full.push_back(us_since(t0));
-                if (osl.empty()) return 1;
+                t_full[size_t(r)] = us_since(t0);
+                if (osl.empty()) return false;
             }
             full.push_back(percentile(t_full, 0.5));
         }
-        double med = percentile(hot, 0.5);
-        std::printf("\n%s (%zu rules, mean %.0f terms per input arena)\n", name, rs->rules.size(),
-                    double(terms) / double(inputs.size()));
-        std::printf("  rewrite (hot)         median %8.2f us   p95 %8.2f us   paper 1 ms / median = %.0fx\n", med,
-                    percentile(hot, 0.95), 1000.0 / med);
-        std::printf("  copy+rewrite (hot)    median %8.2f us   p95 %8.2f us   paper 1 ms / median = %.0fx\n",
-                    percentile(hot_copy, 0.5), percentile(hot_copy, 0.95), 1000.0 / percentile(hot_copy, 0.5));
-        std::printf("  parse+rewrite+emit    median %8.2f us   p95 %8.2f us   paper 1 ms / median = %.1fx\n",
-                    percentile(full, 0.5), percentile(full, 0.95), 1000.0 / percentile(full, 0.5));
+        std::printf("  %s on %s (%zu rules, %zu materials, mean %.0f terms per input arena)\n", name, corpus.c_str(),
+                    rs->rules.size(), inputs.size(), double(terms) / double(inputs.size()));
+        print_row("rewrite alone (hot)", hot);
+        print_row("copy+rewrite (hot)", hot_copy);
+        if (set.full) print_row("parse+rewrite+emit", full);
         auto worst = std::max_element(hot.begin(), hot.end()) - hot.begin();
-        std::printf("  slowest rewrite: %.2f us  %s\n", hot[size_t(worst)], inputs[size_t(worst)].path.c_str());
+        std::printf("    slowest rewrite: %.2f us  %s\n", hot[size_t(worst)], inputs[size_t(worst)].path.c_str());
     }
+    return true;
+}
+
+void print_load(const char* when) {
+    double load[3] = {0, 0, 0};
+    if (getloadavg(load, 3) == 3) std::printf("load average %s: %.2f %.2f %.2f\n", when, load[0], load[1], load[2]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Settings set;
+    std::vector<std::string> corpora;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) set.reps = std::max(1, std::atoi(argv[++i]));
+        else if (!std::strcmp(argv[i], "--full-reps") && i + 1 < argc) set.full_reps = std::max(1, std::atoi(argv[++i]));
+        else if (!std::strcmp(argv[i], "--limit") && i + 1 < argc) set.limit = size_t(std::atol(argv[++i]));
+        else if (!std::strcmp(argv[i], "--no-full")) set.full = false;
+        else if (argv[i][0] == '-') {
+            std::fprintf(stderr, "usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [CORPUS...]\n");
+            return 2;
+        } else {
+            corpora.push_back(argv[i]);
+        }
+    }
+    if (corpora.empty()) corpora = {std::string(CL_SHADERS_DIR) + "/manifest.txt", std::string(CL_SHARED_DIR) + "/corpus"};
+
+    std::printf("bench_rewrite: %d reps (rewrite), %d reps (parse+rewrite+emit), 1 thread; anchor: the paper's %.0f us\n",
+                set.reps, set.full_reps, kPaperUs);
+    print_load("at start");
+    auto wall0 = Clock::now();
+    for (const std::string& corpus : corpora) {
+        std::vector<Input> inputs = load_corpus(corpus, set);
+        if (inputs.empty()) {
+            std::fprintf(stderr, "bench_rewrite: no materials in %s\n", corpus.c_str());
+            return 1;
+        }
+        if (!bench_corpus(corpus, inputs, set)) {
+            std::fprintf(stderr, "bench_rewrite: a rewrite or emit failed on %s\n", corpus.c_str());
+            return 1;
+        }
+    }
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    double user = double(ru.ru_utime.tv_sec) + double(ru.ru_utime.tv_usec) * 1e-6;
+    double sys = double(ru.ru_stime.tv_sec) + double(ru.ru_stime.tv_usec) * 1e-6;
+    std::printf("\nprocess CPU time: user %.2f s, sys %.2f s; wall %.2f s\n", user, sys, us_since(wall0) * 1e-6);
+    print_load("at end");
     return 0;
 }

@@ -3,6 +3,7 @@
 // by one of the project's own materials, the textures they read exist, and every
 // own material goes through the front-end.
 #include <algorithm>
+#include <cctype>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -22,14 +23,6 @@ namespace {
 
 const fs::path kShaders = CL_SHADERS_DIR;
 const char* const kOwnFolders[] = {"generated", "materials", "extremes", "examples"};
-
-// Own materials that the front-end rejects on purpose today, with the limit they hit.
-// They stay in the corpus because issue 6 asks for exactly these constructs; the test
-// checks that they still fail, so that fixing the front-end shows up here.
-const std::map<std::string, std::string> kKnownFrontendLimits = {
-    {"extremes/sum_10000_terms.osl", "expression nesting limit (1000 levels)"},
-    {"extremes/sum_10000_loop.osl", "loop unrolling limit (4096 iterations)"},
-};
 
 std::string read_file(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -55,16 +48,43 @@ std::vector<std::string> own_entries() {
     return own;
 }
 
-// Source text with comments and string literals blanked, and renderer-builtin
-// declarations (`closure color f(...) [[ int builtin = 1 ]];`) removed, so that
-// what remains of a closure name is a call.
-std::string calls_only(const std::string& src) {
-    static const std::regex comment(R"(//[^\n]*|/\*[\s\S]*?\*/)");
-    static const std::regex str(R"("(\\.|[^"\\])*")");
-    static const std::regex decl(R"(closure\s+color\s+\w+\s*\([^;{]*\)\s*\[\[[^\]]*\]\]\s*;)");
-    std::string s = std::regex_replace(src, comment, " ");
-    s = std::regex_replace(s, str, "\"\"");
-    return std::regex_replace(s, decl, " ");
+// The names a source calls: identifiers followed by '(' outside comments and string
+// literals, except the name in a renderer-builtin declaration (`closure color f(...)`).
+// One linear scan; std::regex over the 500 KB extremes took seconds.
+std::set<std::string> called_names(const std::string& src) {
+    std::set<std::string> names;
+    std::string prev2, prev1;  // the two identifiers before the current one
+    size_t i = 0, n = src.size();
+    auto ident_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+    while (i < n) {
+        char c = src[i];
+        if (c == '/' && i + 1 < n && src[i + 1] == '/') {
+            i = src.find('\n', i);
+            if (i == std::string::npos) break;
+        } else if (c == '/' && i + 1 < n && src[i + 1] == '*') {
+            i = src.find("*/", i + 2);
+            if (i == std::string::npos) break;
+            i += 2;
+        } else if (c == '"') {
+            for (++i; i < n && src[i] != '"'; ++i)
+                if (src[i] == '\\') ++i;
+            ++i;
+        } else if (ident_char(c) && !std::isdigit(static_cast<unsigned char>(c))) {
+            size_t start = i;
+            while (i < n && ident_char(src[i])) ++i;
+            std::string word = src.substr(start, i - start);
+            size_t j = i;
+            while (j < n && std::isspace(static_cast<unsigned char>(src[j]))) ++j;
+            bool declared = prev2 == "closure" && prev1 == "color";
+            if (j < n && src[j] == '(' && !declared) names.insert(word);
+            prev2 = std::move(prev1);
+            prev1 = std::move(word);
+        } else {
+            if (!std::isspace(static_cast<unsigned char>(c))) prev2.clear(), prev1.clear();
+            ++i;
+        }
+    }
+    return names;
 }
 
 }  // namespace
@@ -122,25 +142,28 @@ TEST_CASE("corpus has the size and shape the issues ask for", "[corpus]") {
 }
 
 TEST_CASE("every catalog closure is called by one of the project's own materials", "[corpus]") {
-    std::vector<std::string> texts;
-    for (const std::string& e : own_entries()) texts.push_back(calls_only(read_file(kShaders / e)));
+    std::vector<std::set<std::string>> calls;
+    for (const std::string& e : own_entries()) calls.push_back(called_names(read_file(kShaders / e)));
+    auto files_calling = [&](const std::string& name) {
+        return std::count_if(calls.begin(), calls.end(), [&](const auto& c) { return c.count(name) > 0; });
+    };
     std::set<std::string> names;
     for (const cl::ClosureDecl& d : cl::Catalog::builtin().all()) names.insert(d.name);
     REQUIRE(names.size() >= 50);
     for (const std::string& name : names) {
-        std::regex call("\\b" + name + "\\s*\\(");
-        size_t files = std::count_if(texts.begin(), texts.end(),
-                                     [&](const std::string& t) { return std::regex_search(t, call); });
         INFO(name);
-        CHECK(files >= 1);
+        CHECK(files_calling(name) >= 1);
     }
     // The transparent cutout idiom and layering are everywhere, not a token use.
-    std::regex layer_call("\\blayer\\s*\\("), transparent_call("\\btransparent\\s*\\(");
-    auto count = [&](const std::regex& r) {
-        return std::count_if(texts.begin(), texts.end(), [&](const std::string& t) { return std::regex_search(t, r); });
-    };
-    CHECK(count(layer_call) >= 100);
-    CHECK(count(transparent_call) >= 30);
+    CHECK(files_calling("layer") >= 100);
+    CHECK(files_calling("transparent") >= 30);
+}
+
+TEST_CASE("called_names skips comments, strings and builtin declarations", "[corpus]") {
+    auto c = called_names(
+        "// diffuse(N)\n/* sheen_bsdf( */ closure color thinlayer(float x) [[ int builtin = 1 ]];\n"
+        "string s = \"emission()\"; Ci = layer (thinlayer(1), oren_nayar_diffuse_bsdf(N, 1, 0));\n");
+    CHECK(c == std::set<std::string>{"layer", "oren_nayar_diffuse_bsdf", "thinlayer"});
 }
 
 TEST_CASE("every texture an own material reads exists next to it", "[corpus]") {
@@ -164,7 +187,7 @@ TEST_CASE("every texture an own material reads exists next to it", "[corpus]") {
     CHECK(bytes < 1000000);
 }
 
-TEST_CASE("every own material goes through the front-end", "[corpus][frontend]") {
+TEST_CASE("every own material goes through the front-end, the 10,000-term sums included", "[corpus][frontend]") {
     std::vector<std::string> failed;
     size_t loaded = 0;
     for (const std::string& e : own_entries()) {
@@ -172,12 +195,6 @@ TEST_CASE("every own material goes through the front-end", "[corpus][frontend]")
         cl::Diagnostics diag(sm);
         std::unique_ptr<cl::Material> m = cl::load_shader_file((kShaders / e).string(), sm, diag);
         bool ok = m && !diag.has_errors();
-        auto known = kKnownFrontendLimits.find(e);
-        if (known != kKnownFrontendLimits.end()) {
-            INFO(e << " was expected to hit the " << known->second << "; remove it from kKnownFrontendLimits");
-            CHECK_FALSE(ok);
-            continue;
-        }
         if (ok) {
             ++loaded;
             CHECK(m->root != cl::kNoTerm);
@@ -189,5 +206,5 @@ TEST_CASE("every own material goes through the front-end", "[corpus][frontend]")
     for (size_t i = 0; i < failed.size() && i < 20; ++i) report += failed[i];
     INFO(failed.size() << " own materials failed to load:\n" << report);
     CHECK(failed.empty());
-    CHECK(loaded + kKnownFrontendLimits.size() == own_entries().size());
+    CHECK(loaded == own_entries().size());
 }

@@ -1,6 +1,6 @@
 // Every built-in of builtins.h, evaluated by the batched evaluator at random points,
 // against a scalar reference written here from the OSL specification (not from
-// kernels.h, so a wrong kernel cannot agree with itself).
+// algebra/scalar_kernels.h, so a wrong kernel cannot agree with itself).
 #include <catch2/catch.hpp>
 
 #include <cfloat>

@@ -1,6 +1,8 @@
 #pragma once
 // Helpers for the front-end tests: lower a source string or an expression and look at
 // the diagnostics (first error's line, column and message).
+#include <catch2/catch.hpp>
+
 #include <memory>
 #include <string>
 
@@ -32,6 +34,13 @@ struct Lowered {
         return d ? sm->name(d->loc.file) : "";
     }
 };
+
+// Lowering failed, and its first error is `expected` ("line:col: message").
+inline void check_error(const Lowered& r, const std::string& expected) {
+    INFO(r.diag->format_all());
+    CHECK_FALSE(r.m);
+    CHECK(r.error() == expected);
+}
 
 inline Lowered lower_source(const std::string& text, const FrontendOptions& opt = {}) {
     Lowered r;

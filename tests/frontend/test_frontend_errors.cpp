@@ -3,10 +3,13 @@
 #include <chrono>
 #include <string>
 
+#include "diag_checks.h"
 #include "fe_test_util.h"
 
 using namespace cl;
+using cl::fetest::check_error;
 using cl::fetest::lower_expr;
+using cl::test::check_first_error;
 using cl::fetest::lower_source;
 
 TEST_CASE("unknown closure or function", "[errors]") {
@@ -25,49 +28,42 @@ TEST_CASE("unknown variable", "[errors]") {
 
 TEST_CASE("wrong closure argument count", "[errors]") {
     auto r = lower_expr("diffuse(N, N)");
-    CHECK_FALSE(r.m);
-    CHECK(r.error() ==
-          "1:1: wrong arguments for closure 'diffuse': 2 given, expected diffuse(normal N) "
-          "(then optional \"keyword\", value pairs)");
+    check_error(r,
+                "1:1: wrong arguments for closure 'diffuse': 2 given, expected diffuse(normal N) "
+                "(then optional \"keyword\", value pairs)");
 }
 
 TEST_CASE("wrong closure argument type", "[errors]") {
     auto r = lower_expr(R"(oren_nayar_diffuse_bsdf(N, "red", 0.5))");
-    CHECK_FALSE(r.m);
-    CHECK(r.error() ==
-          "1:28: cannot convert string to color in argument 2 ('albedo') of closure 'oren_nayar_diffuse_bsdf'");
+    check_error(r,
+                "1:28: cannot convert string to color in argument 2 ('albedo') of closure 'oren_nayar_diffuse_bsdf'");
 }
 
 TEST_CASE("wrong built-in argument count", "[errors]") {
     auto r = lower_expr("clamp(u, 0) * diffuse(N)");
-    CHECK_FALSE(r.m);
-    CHECK(r.error() == "1:1: 'clamp' takes 3 arguments, got 2");
+    check_error(r, "1:1: 'clamp' takes 3 arguments, got 2");
 }
 
 TEST_CASE("closure * closure", "[errors]") {
     auto r = lower_expr("diffuse(N) * emission()");
-    CHECK_FALSE(r.m);
-    CHECK(r.error() == "1:12: cannot multiply two closures (closure * closure); scale a closure by a float or a color");
+    check_error(r, "1:12: cannot multiply two closures (closure * closure); scale a closure by a float or a color");
 }
 
 TEST_CASE("closure - closure", "[errors]") {
     auto r = lower_expr("diffuse(N) - emission()");
-    CHECK_FALSE(r.m);
-    CHECK(r.error() == "1:12: cannot subtract closures (closure - closure); closures can only be added and scaled");
+    check_error(r, "1:12: cannot subtract closures (closure - closure); closures can only be added and scaled");
 }
 
 TEST_CASE("closure in a float context", "[errors]") {
     auto r = lower_source("shader s() {\n    float f = diffuse(N);\n    Ci = f * emission();\n}\n");
-    CHECK_FALSE(r.m);
-    CHECK(r.error() == "2:15: closure used where a float is expected in an initialiser");
+    check_error(r, "2:15: closure used where a float is expected in an initialiser");
 }
 
 TEST_CASE("a non-closure expression", "[errors]") {
     auto r = lower_expr("1 + 2");
-    CHECK_FALSE(r.m);
-    CHECK(r.error() ==
-          "1:3: cannot use a int as a closure in the closure expression (only the constant 0, the null closure, "
-          "converts)");
+    check_error(r,
+                "1:3: cannot use a int as a closure in the closure expression (only the constant 0, the null closure, "
+                "converts)");
 }
 
 TEST_CASE("every error in the file is reported", "[errors]") {
@@ -80,57 +76,55 @@ TEST_CASE("every error in the file is reported", "[errors]") {
 
 TEST_CASE("syntax error with what was expected", "[errors]") {
     auto r = lower_source("shader s() {\n    Ci = diffuse(N)\n}\n");
-    CHECK_FALSE(r.m);
-    CHECK(r.error() == "3:1: expected ';' after expression, found '}'");
+    check_error(r, "3:1: expected ';' after expression, found '}'");
 }
 
 TEST_CASE("unterminated string", "[errors]") {
     auto r = lower_source("shader s(string t = \"abc) {\n}\n");
     CHECK_FALSE(r.m);
-    const Diagnostic* d = r.first_error();
-    REQUIRE(d);
-    CHECK(d->loc.line == 1);
-    CHECK(d->loc.col == 21);
-    CHECK(d->message.find("unterminated string") != std::string::npos);
+    check_first_error(*r.diag, 1, 21, "unterminated string");
 }
 
 TEST_CASE("unterminated comment", "[errors]") {
     auto r = lower_source("shader s() {\n  /* never closed\n  Ci = diffuse(N);\n}\n");
     CHECK_FALSE(r.m);
-    const Diagnostic* d = r.first_error();
-    REQUIRE(d);
-    CHECK(d->loc.line == 2);
-    CHECK(d->loc.col == 3);
-    CHECK(d->message.find("unterminated comment") != std::string::npos);
+    check_first_error(*r.diag, 2, 3, "unterminated comment");
 }
 
 TEST_CASE("invalid UTF-8", "[errors]") {
     auto r = lower_source("shader s() {\n  Ci = diffuse(N); // caf\xC3\x28\n}\n");
     CHECK_FALSE(r.m);
-    const Diagnostic* d = r.first_error();
-    REQUIRE(d);
-    CHECK(d->loc.line == 2);
-    CHECK(d->loc.col == 26);
-    CHECK(d->message.find("UTF-8") != std::string::npos);
+    check_first_error(*r.diag, 2, 26, "UTF-8");
 }
 
 TEST_CASE("nesting 100,000 deep gives a depth error, not a stack overflow", "[errors]") {
     std::string deep = std::string(100000, '(') + "diffuse(N)" + std::string(100000, ')');
     auto r = lower_expr(deep);
-    CHECK_FALSE(r.m);
-    CHECK(r.error() == "1:501: nesting too deep: more than 1000 levels of parentheses, blocks or operators");
+    check_error(r, "1:501: nesting too deep: more than 1000 levels of parentheses, blocks or operators");
 
-    // A long flat chain is a deep tree too.
+    // A long flat chain is not nesting: it lowers (iteratively), and 100,001 equal
+    // lobes merge into one.
     std::string chain = "diffuse(N)";
     for (int i = 0; i < 100000; ++i) chain += " + diffuse(N)";
     auto c = lower_expr(chain);
-    CHECK_FALSE(c.m);
-    CHECK(c.error() == "1:12986: expression nested too deeply: more than 1000 levels");
+    INFO(c.diag->format_all());
+    REQUIRE(c.m);
+    auto [w, base] = c.m->split_scale(c.m->root);
+    REQUIRE(w != kNoTerm);
+    float wv[3];
+    REQUIRE(c.m->const_value(w, wv));
+    CHECK(wv[0] == 100001.0f);
+    CHECK(c.m->term(base).op == Op::Closure);
+
+    // Parenthesised, the same chain is real nesting.
+    std::string nested = "diffuse(N)";
+    for (int i = 0; i < 2000; ++i) nested = "(" + nested + " + diffuse(N))";
+    auto n = lower_expr(nested);
+    check_error(n, "1:501: nesting too deep: more than 1000 levels of parentheses, blocks or operators");
 
     std::string blocks = "shader s() " + std::string(100000, '{') + std::string(100000, '}');
     auto b = lower_source(blocks);
-    CHECK_FALSE(b.m);
-    CHECK(b.error() == "1:512: nesting too deep: more than 1000 levels of parentheses, blocks or operators");
+    check_error(b, "1:512: nesting too deep: more than 1000 levels of parentheses, blocks or operators");
 }
 
 TEST_CASE("a 50 MB file is handled in bounded time and errors", "[errors]") {
@@ -142,8 +136,7 @@ TEST_CASE("a 50 MB file is handled in bounded time and errors", "[errors]") {
     auto t0 = std::chrono::steady_clock::now();
     auto r = lower_source(text);
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    CHECK_FALSE(r.m);
-    CHECK(r.error() == "1:1: expected a shader, function or struct declaration, found 'x'");
+    check_error(r, "1:1: expected a shader, function or struct declaration, found 'x'");
     CHECK(r.diag->saturated());
     CHECK(seconds < 20.0);
 
@@ -160,16 +153,13 @@ TEST_CASE("an empty file", "[errors]") {
     CHECK(r.file_of_error() == "test.osl");
     CHECK(r.error() == "1:1: empty file: expected a shader declaration");
     auto e = lower_expr("");
-    CHECK_FALSE(e.m);
-    CHECK(e.error() == "1:1: expected an expression, found end of input");
+    check_error(e, "1:1: expected an expression, found end of input");
 }
 
 TEST_CASE("unsupported constructs name themselves", "[errors]") {
     auto r = lower_source("float g = 1;\nshader s() { Ci = diffuse(N); }\n");
-    CHECK_FALSE(r.m);
-    CHECK(r.error() == "1:9: expected '(' after function name 'g' (global variables are not supported), found '='");
+    check_error(r, "1:9: expected '(' after function name 'g' (global variables are not supported), found '='");
     auto v = lower_source("shader s() {\n  float a[3];\n  int i = int(u * 3);\n  Ci = a[i] * diffuse(N);\n}\n");
-    CHECK_FALSE(v.m);
-    CHECK(v.error() ==
-          "4:10: array index must be a constant (arrays are unrolled; varying indices are not supported)");
+    check_error(v,
+                "4:10: array index must be a constant (arrays are unrolled; varying indices are not supported)");
 }

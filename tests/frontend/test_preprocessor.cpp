@@ -4,9 +4,11 @@
 #include "core/diagnostics.h"
 #include "core/source_manager.h"
 #include "frontend/preprocessor.h"
+#include "diag_checks.h"
 #include "pp_test_util.h"
 
 using namespace cl;
+using cl::test::check_reported;
 using cl::test::ScratchDir;
 using cl::test::spell;
 
@@ -124,10 +126,11 @@ TEST_CASE("pp: pasting that does not give one token is an error", "[pp]") {
 TEST_CASE("pp: macro argument errors", "[pp]") {
     Pp p;
     p.run("#define F(a, b) a\nF(1)\nF(1, 2, 3)\n#define G() 0\nG(1)\nF(1,\n");
-    CHECK(p.has("main.osl:2:1: error: macro 'F' takes 2 arguments, but 1 was given"));
-    CHECK(p.has("main.osl:3:1: error: macro 'F' takes 2 arguments, but 3 were given"));
-    CHECK(p.has("main.osl:5:1: error: macro 'G' takes 0 arguments, but 1 was given"));
-    CHECK(p.has("main.osl:6:1: error: unterminated argument list invoking macro 'F'"));
+    check_reported(p.diag,
+                   {"main.osl:2:1: error: macro 'F' takes 2 arguments, but 1 was given",
+                    "main.osl:3:1: error: macro 'F' takes 2 arguments, but 3 were given",
+                    "main.osl:5:1: error: macro 'G' takes 0 arguments, but 1 was given",
+                    "main.osl:6:1: error: unterminated argument list invoking macro 'F'"});
 }
 
 TEST_CASE("pp: #define errors", "[pp]") {
@@ -135,23 +138,23 @@ TEST_CASE("pp: #define errors", "[pp]") {
     p.run(
         "#define\n#define 3 x\n#define F(a, a) a\n#define G(a b) a\n#define H(x) #y\n"
         "#define K ## x\n#define defined 1\n#define V(...) 1\n");
-    CHECK(p.has("main.osl:1:2: error: macro name missing after #define"));
-    CHECK(p.has("main.osl:2:9: error: macro name must be an identifier, found '3'"));
-    CHECK(p.has("main.osl:3:14: error: duplicate parameter 'a' in macro 'F'"));
-    CHECK(p.has("main.osl:4:13: error: expected ',' or ')' in the parameter list of macro 'G'"));
-    CHECK(p.has("main.osl:5:14: error: '#' is not followed by a parameter of macro 'H'"));
-    CHECK(p.has("main.osl:6:11: error: '##' cannot be at either end of a macro body"));
-    CHECK(p.has("main.osl:7:9: error: 'defined' cannot be used as a macro name"));
-    CHECK(p.has("main.osl:8:11: error: variadic macros are not supported ('V')"));
-    CHECK(p.diag.error_count() == 8);
+    check_reported(p.diag,
+                   {"main.osl:1:2: error: macro name missing after #define",
+                    "main.osl:2:9: error: macro name must be an identifier, found '3'",
+                    "main.osl:3:14: error: duplicate parameter 'a' in macro 'F'",
+                    "main.osl:4:13: error: expected ',' or ')' in the parameter list of macro 'G'",
+                    "main.osl:5:14: error: '#' is not followed by a parameter of macro 'H'",
+                    "main.osl:6:11: error: '##' cannot be at either end of a macro body",
+                    "main.osl:7:9: error: 'defined' cannot be used as a macro name",
+                    "main.osl:8:11: error: variadic macros are not supported ('V')"}, 8);
 }
 
 TEST_CASE("pp: redefinition warns only when the body differs", "[pp]") {
     Pp p;
     p.run("#define X 1\n#define X 1\n#define X 2\nX\n");
-    CHECK(p.diag.error_count() == 0);
-    CHECK(p.has("main.osl:3:9: warning: macro 'X' redefined"));
-    CHECK(p.has("main.osl:1:9: note: the previous definition of 'X' is here"));
+    check_reported(p.diag,
+                   {"main.osl:3:9: warning: macro 'X' redefined",
+                    "main.osl:1:9: note: the previous definition of 'X' is here"}, 0);
     CHECK(p.diag.all().size() == 2);
     CHECK(p.out() == "2");
 }
@@ -183,24 +186,25 @@ TEST_CASE("pp: #if expression errors", "[pp]") {
     p.run(
         "#if 1 / 0\n#endif\n#if (1\n#endif\n#if\n#endif\n#if 1.5\n#endif\n#if defined(\n#endif\n"
         "#if 1 +\n#endif\n#if 2 3\n#endif\n");
-    CHECK(p.has("main.osl:1:7: error: division by zero in preprocessor expression"));
-    CHECK(p.has("main.osl:3:6: error: expected ')' to close '('"));
-    CHECK(p.has("main.osl:5:2: error: #if with no expression"));
-    CHECK(p.has("main.osl:7:5: error: floating-point literal '1.5'"));
-    CHECK(p.has("main.osl:9:5: error: expected a macro name after 'defined'"));
-    CHECK(p.has("main.osl:11:7: error: expected a value at the end"));
-    CHECK(p.has("main.osl:13:7: error: unexpected '3' in preprocessor expression"));
-    CHECK(p.diag.error_count() == 7);
+    check_reported(p.diag,
+                   {"main.osl:1:7: error: division by zero in preprocessor expression",
+                    "main.osl:3:6: error: expected ')' to close '('",
+                    "main.osl:5:2: error: #if with no expression",
+                    "main.osl:7:5: error: floating-point literal '1.5'",
+                    "main.osl:9:5: error: expected a macro name after 'defined'",
+                    "main.osl:11:7: error: expected a value at the end",
+                    "main.osl:13:7: error: unexpected '3' in preprocessor expression"}, 7);
 }
 
 TEST_CASE("pp: conditional structure errors", "[pp]") {
     Pp p;
     p.run("#else\n#endif\n#if 1\n#else\n#elif 1\n#endif\n#ifdef\n#endif\n#if 1\n a\n");
-    CHECK(p.has("main.osl:1:2: error: '#else' without a matching '#if'"));
-    CHECK(p.has("main.osl:2:2: error: '#endif' without a matching '#if'"));
-    CHECK(p.has("main.osl:5:2: error: '#elif' after '#else'"));
-    CHECK(p.has("main.osl:7:2: error: macro name missing after #ifdef"));
-    CHECK(p.has("main.osl:9:2: error: unterminated '#if': no matching '#endif'"));
+    check_reported(p.diag,
+                   {"main.osl:1:2: error: '#else' without a matching '#if'",
+                    "main.osl:2:2: error: '#endif' without a matching '#if'",
+                    "main.osl:5:2: error: '#elif' after '#else'",
+                    "main.osl:7:2: error: macro name missing after #ifdef",
+                    "main.osl:9:2: error: unterminated '#if': no matching '#endif'"});
     CHECK(p.out() == "a");
 }
 
@@ -209,10 +213,10 @@ TEST_CASE("pp: #error, #warning, #pragma and unknown directives", "[pp]") {
     p.run(
         "#pragma osl whatever\n#if 0\n#error not this one\n#bogus\n#endif\n"
         "#error   this shader needs OSL 2  \n#warning careful\n#bogus x\n# \n#line 7\nend\n");
-    CHECK(p.has("main.osl:6:2: error: #error this shader needs OSL 2\n"));
-    CHECK(p.has("main.osl:7:2: warning: #warning careful\n"));
-    CHECK(p.has("main.osl:8:2: error: unknown preprocessor directive '#bogus'"));
-    CHECK(p.diag.error_count() == 2);
+    check_reported(p.diag,
+                   {"main.osl:6:2: error: #error this shader needs OSL 2\n",
+                    "main.osl:7:2: warning: #warning careful\n",
+                    "main.osl:8:2: error: unknown preprocessor directive '#bogus'"}, 2);
     CHECK(p.out() == "end");
 }
 
@@ -337,9 +341,9 @@ TEST_CASE("pp: lexing errors in skipped regions", "[pp]") {
     Pp p;
     p.run("#if 0\n don't @ $\n bad \xFF byte\n#endif\nlive @\n");
     // The apostrophe and the stray characters are skipped; invalid UTF-8 is not.
-    CHECK(p.diag.error_count() == 2);
-    CHECK(p.has("main.osl:3:6: error: invalid UTF-8 byte 0xFF"));
-    CHECK(p.has("main.osl:5:6: error: stray character '@'"));
+    check_reported(p.diag,
+                   {"main.osl:3:6: error: invalid UTF-8 byte 0xFF",
+                    "main.osl:5:6: error: stray character '@'"}, 2);
     CHECK(p.out() == "live");
 }
 

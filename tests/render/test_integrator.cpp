@@ -9,19 +9,12 @@
 #include "render/closure_plan.h"
 #include "render/material_loader.h"
 #include "render/renderer.h"
+#include "scene_util.h"
 
 using namespace cl;
 using namespace cl::render;
 
 namespace {
-
-std::string write_scene(const std::string& name, const std::string& text) {
-    auto dir = std::filesystem::temp_directory_path() / "cl_test_render";
-    std::filesystem::create_directories(dir);
-    auto p = dir / name;
-    std::ofstream(p) << text;
-    return p.string();
-}
 
 // A unit sphere seen from +Z, filling the centre of a small film.
 std::string sphere_scene(const std::string& expr, const std::string& env, int max_depth = 64) {
@@ -36,19 +29,9 @@ std::string sphere_scene(const std::string& expr, const std::string& env, int ma
                        env, expr, max_depth);
 }
 
-struct Loaded {
-    SourceManager sm;
-    Diagnostics diag{sm};
-    std::optional<Scene> scene;
-    std::unique_ptr<World> world;
-};
-
-std::unique_ptr<Loaded> load(const std::string& path) {
-    auto l = std::make_unique<Loaded>();
-    l->scene = load_scene(path, load_material_with_frontend, l->sm, l->diag);
-    if (l->scene) l->world = std::make_unique<World>(*l->scene, eval::CompileOptions{});
-    return l;
-}
+using Loaded = cl::test::LoadedWorld;
+using cl::test::write_scene;
+inline std::unique_ptr<Loaded> load(const std::string& path) { return cl::test::load_world(path); }
 
 Rgb mean_over(const ImageRgb& img, int x0, int y0, int x1, int y1) {
     Rgb s(0.0f);

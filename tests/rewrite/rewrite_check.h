@@ -34,6 +34,15 @@ inline std::map<std::string, std::vector<uint32_t>>& coverage() {
     return c;
 }
 
+// Options that count the rules a rewrite to `target_name` applies into coverage().
+inline RewriteOptions counting_options(const std::string& target_name) {
+    auto& hits = coverage()[target_name];
+    hits.resize(target(target_name).rules.size());
+    RewriteOptions opt;
+    opt.rule_hits = &hits;
+    return opt;
+}
+
 // Structural equality with a relative tolerance on constants: the expected side is
 // written with rounded numbers.
 inline bool terms_close(const Material& m, TermId a, TermId b, float tol, std::string* why) {
@@ -83,13 +92,9 @@ inline Outcome rewrite_text(const std::string& input, const std::string& target_
         return o;
     }
     o.material->root = in;
-    const RuleSet& rs = target(target_name);
-    auto& hits = coverage()[target_name];
-    hits.resize(rs.rules.size());
-    RewriteOptions opt;
+    RewriteOptions opt = counting_options(target_name);
     opt.overrides = std::move(overrides);
-    opt.rule_hits = &hits;
-    o.form = rewrite_in_place(*o.material, rs, opt);
+    o.form = rewrite_in_place(*o.material, target(target_name), opt);
     auto inv = check_invariants(*o.material);
     if (!inv.empty()) o.error = "invariant: " + inv[0];
     return o;

@@ -75,8 +75,7 @@ TEST_CASE("every catalog closure alone simplifies to every target", "[rewrite][c
     auto tmp = std::filesystem::temp_directory_path() / "closure_lod_rw_catalog.osl";
     for (const char* target : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
         const rw::RuleSet& rs = rw::test::target(target);
-        auto& hits = rw::test::coverage()[target];
-        hits.resize(rs.rules.size());
+        const rw::RewriteOptions opt = rw::test::counting_options(target);
         for (const ClosureDecl& d : cat.all()) {
             if (!d.variant.empty() || d.kind == ClosureKind::Combinator) continue;
             INFO(target << " <- " << d.name);
@@ -85,8 +84,6 @@ TEST_CASE("every catalog closure alone simplifies to every target", "[rewrite][c
             m.kind = "surface";
             m.root = m.add(sample_closure(m, d), m.scale(m.const_color(0.2f, 0.2f, 0.2f), m.closure(0, std::vector<TermId>{m.global(GlobalId::N), m.const_string("")})));
             m.outputs.push_back({"Ci", m.root});
-            rw::RewriteOptions opt;
-            opt.rule_hits = &hits;
             rw::RewriteResult r = rw::rewrite(m, rs, opt);
             REQUIRE(r.form.state >= 0);
             check_output(r.material, target);
@@ -127,12 +124,7 @@ TEST_CASE("colour-array ramps average their colours", "[rewrite][catalog]") {
             }
             for (const ClosureParam& p : d.keywords) args.push_back(sample_arg(m, p));
             m.root = m.closure(d.id, args);
-            const rw::RuleSet& rs = rw::test::target(target);
-            auto& hits = rw::test::coverage()[target];
-            hits.resize(rs.rules.size());
-            rw::RewriteOptions opt;
-            opt.rule_hits = &hits;
-            rw::RewriteResult r = rw::rewrite(m, rs, opt);
+            rw::RewriteResult r = rw::rewrite(m, rw::test::target(target), rw::test::counting_options(target));
             INFO(target << " " << closure);
             // The mean colour (0.4, 0.4, 0.4) lands in the albedo, f0 or base colour.
             bool found = false;
@@ -157,12 +149,7 @@ TEST_CASE("opaque closures take the documented fallback and are reported", "[rew
         decl.params.push_back(n);
         uint32_t id = m.add_opaque_closure(decl);
         m.root = m.closure(id, std::vector<TermId>{m.global(GlobalId::N)});
-        const rw::RuleSet& rs = rw::test::target(target);
-        auto& hits = rw::test::coverage()[target];
-        hits.resize(rs.rules.size());
-        rw::RewriteOptions opt;
-        opt.rule_hits = &hits;
-        rw::RewriteResult r = rw::rewrite(m, rs, opt);
+        rw::RewriteResult r = rw::rewrite(m, rw::test::target(target), rw::test::counting_options(target));
         INFO(target);
         REQUIRE(r.approximated.size() == 1);
         CHECK(r.approximated[0] == "thinlayer");

@@ -5,18 +5,12 @@
 #include "rewrite_check.h"
 
 TEST_CASE("diffuse: diffuse-like lobes keep their albedo", "[rewrite][diffuse]") {
-    CHECK_REWRITES("diffuse(N)", "diffuse", "diffuse(N)");
     CHECK_REWRITES("oren_nayar(N, 0)", "diffuse", "diffuse(N)");
-    CHECK_REWRITES("oren_nayar(N, 1)", "diffuse", "color(0.62406) * diffuse(N)");
     CHECK_REWRITES("oren_nayar_diffuse_bsdf(N, color(0.5), 1)", "diffuse", "color(0.31203) * diffuse(N)");
-    CHECK_REWRITES("oren_nayar_diffuse_bsdf(N, color(0.5), 1, energy_compensation = 1)", "diffuse", "color(0.5) * diffuse(N)");
-    CHECK_REWRITES("burley_diffuse_bsdf(N, color(0.8), 0.333333)", "diffuse", "color(0.8) * diffuse(N)");
     CHECK_REWRITES("burley_diffuse_bsdf(N, color(1), 1)", "diffuse", "color(1.09751) * diffuse(N)");
     CHECK_REWRITES("diffuse_toon(N, 1, 0)", "diffuse", "diffuse(N)");
-    CHECK_REWRITES("diffuse_toon(N, 0.5, 0)", "diffuse", "color(0.5) * diffuse(N)");
     CHECK_REWRITES("subsurface(1.4, 0, color(1), color(0.7, 0.5, 0.4))", "diffuse", "color(0.7, 0.5, 0.4) * diffuse(N)");
     CHECK_REWRITES("subsurface_bssrdf(Ng, color(0.6), color(1), 0)", "diffuse", "color(0.6) * diffuse(Ng)");
-    CHECK_REWRITES("bssrdf(\"burley\", N, vector(1), color(0.3))", "diffuse", "color(0.3) * diffuse(N)");
 }
 
 TEST_CASE("diffuse: glossy and specular lobes become their directional albedo", "[rewrite][diffuse]") {
@@ -31,7 +25,6 @@ TEST_CASE("diffuse: glossy and specular lobes become their directional albedo", 
                    "color(0.089497) * diffuse(N) + color(0.910503) * transparent()");
     CHECK_REWRITES("reflection(N)", "diffuse", "diffuse(N)");
     CHECK_REWRITES("reflection(N, 1.5)", "diffuse", "color(0.089497) * diffuse(N)");
-    CHECK_REWRITES("refraction(N, 1.5)", "diffuse", "color(0.910503) * transparent()");
     CHECK_REWRITES("dielectric_bsdf(N, vector(0), color(1), color(1), 0, 0, 1.5, \"ggx\")", "diffuse",
                    "color(0.089497) * diffuse(N) + color(0.910503) * transparent()");
     CHECK_REWRITES("conductor_bsdf(N, vector(0), 0, 0, color(0.2), color(3), \"ggx\")", "diffuse", "color(0.92702) * diffuse(N)");
@@ -47,48 +40,25 @@ TEST_CASE("diffuse: glossy and specular lobes become their directional albedo", 
 }
 
 TEST_CASE("diffuse: transmission, sheen and hair", "[rewrite][diffuse]") {
-    CHECK_REWRITES("translucent(N)", "diffuse", "color(0.5) * diffuse(N)");
     CHECK_REWRITES_OPT("translucent(N)", "diffuse", "color(0.25) * diffuse(N)", {"translucency_as_reflection", 0.25});
-    CHECK_REWRITES("translucent_bsdf(N, color(0.8))", "diffuse", "color(0.4) * diffuse(N)");
-    CHECK_REWRITES("thin_subsurface(N, vector(0), color(1), 0, 0.5)", "diffuse", "color(0.75) * diffuse(N)");
-    CHECK_REWRITES("sheen_bsdf(N, color(1), 1)", "diffuse", "color(0.25) * diffuse(N)");
-    CHECK_REWRITES("sheen(N, 1)", "diffuse", "color(0.25) * diffuse(N)");
-    CHECK_REWRITES("ashikhmin_velvet(N, 1)", "diffuse", "color(0.25) * diffuse(N)");
-    // Hair: sigma_a = 0.25, beta = 1: exp(-0.5 * 3.375) = 0.18498.
-    CHECK_REWRITES("chiang_hair_bsdf(N, vector(1, 0, 0), color(1), color(1), color(1), 1.55, 0.3, 0.3, 0.3, 1, 1, 1, 0.05, color(0.25))",
-                   "diffuse", "color(0.18498) * diffuse(N)");
-    CHECK_REWRITES("hair_chiang(N, color(0.25), 0.3, 1, 0, 0, 1.55)", "diffuse", "color(0.18498) * diffuse(N)");
-    CHECK_REWRITES("hair_huang(N, color(0.25), 1, 0, 1.55, 1, 1, 1, 1)", "diffuse", "color(0.18498) * diffuse(N)");
     CHECK_REWRITES("hair_reflection(N, 0.1, 0.1, vector(1, 0, 0), 0)", "diffuse", "diffuse(N)");
-    CHECK_REWRITES("hair_transmission(N, 0.1, 0.1, vector(1, 0, 0), 0)", "diffuse", "color(0.5) * diffuse(N)");
 }
 
 TEST_CASE("diffuse: emission, cutout and non-surface closures", "[rewrite][diffuse]") {
-    CHECK_REWRITES("emission()", "diffuse", "emission()");
-    CHECK_REWRITES("uniform_edf(color(2))", "diffuse", "color(2) * emission()");
-    CHECK_REWRITES("transparent()", "diffuse", "transparent()");
     CHECK_REWRITES("0.3 * transparent_bsdf() + 0.7 * diffuse(N)", "diffuse", "color(0.7) * diffuse(N) + color(0.3) * transparent()");
-    CHECK_REWRITES("holdout() + diffuse(N)", "diffuse", "diffuse(N)");
     CHECK_REWRITES("background() + debug(\"x\") + diffuse(N)", "diffuse", "diffuse(N)");
     CHECK_REWRITES("diffuse(N) + henyey_greenstein(0.5) + absorption()", "diffuse", "diffuse(N)");
 }
 
 TEST_CASE("diffuse: sums, weights and layers", "[rewrite][diffuse]") {
     CHECK_REWRITES("0.5*diffuse(N) + 0.5*diffuse(N)", "diffuse", "diffuse(N)");
-    CHECK_REWRITES("0.5*diffuse(N) + 0.5*oren_nayar(N, 0)", "diffuse", "diffuse(N)");
-    // Different normals merge into the albedo-weighted mean normal...
-    CHECK_REWRITES("0.5*diffuse(N) + 0.5*diffuse(Ng)", "diffuse", "diffuse(normalize(0.5 * N + 0.5 * Ng))");
-    // ... or, with merge_normals = 0, keep the stronger lobe's.
+    // Different normals merge into the albedo-weighted mean normal (see
+    // test_diffuse_base_rules.cpp) or, with merge_normals = 0, keep the stronger lobe's.
     CHECK_REWRITES_OPT("0.7*diffuse(N) + 0.3*diffuse(Ng)", "diffuse", "diffuse(N)", {"merge_normals", 0});
     CHECK_REWRITES_OPT("0.3*diffuse(N) + 0.7*diffuse(Ng)", "diffuse", "diffuse(Ng)", {"merge_normals", 0});
     CHECK_REWRITES("0.5*diffuse(N)", "diffuse", "color(0.5) * diffuse(N)");
     CHECK_REWRITES("color(0.2, 0.4, 0.6) * (diffuse(N) + emission())", "diffuse",
                    "color(0.2, 0.4, 0.6) * diffuse(N) + color(0.2, 0.4, 0.6) * emission()");
-    CHECK_REWRITES("0.5*holdout() + diffuse(N)", "diffuse", "diffuse(N)");
-    CHECK_REWRITES("layer(holdout(), diffuse(N))", "diffuse", "diffuse(N)");
-    CHECK_REWRITES("layer(diffuse(N), holdout())", "diffuse", "diffuse(N)");
-    // A 0.3 diffuse top passes 0.7 to a white base: albedo 0.3 + 0.7 = 1.
-    CHECK_REWRITES("layer(0.3*diffuse(N), diffuse(N))", "diffuse", "diffuse(N)");
     CHECK_REWRITES("layer(0.3*diffuse(N), 0.5*diffuse(N) + emission())", "diffuse",
                    "color(0.65) * diffuse(N) + color(0.7) * emission()");
     // Varying weights stay in the function graph.

@@ -13,25 +13,8 @@ TEST_CASE("glossy_diffuse: the harness detects a wrong expectation", "[rewrite][
 }
 
 TEST_CASE("glossy_diffuse: diffuse-like lobes form the base", "[rewrite][glossy_diffuse]") {
-    CHECK_REWRITES("diffuse(N)", "glossy_diffuse", "diffuse(N)");
-    CHECK_REWRITES("oren_nayar(N, 1)", "glossy_diffuse", "color(0.62406) * diffuse(N)");
-    CHECK_REWRITES("oren_nayar_diffuse_bsdf(N, color(0.5), 1, energy_compensation = 1)", "glossy_diffuse", "color(0.5) * diffuse(N)");
-    CHECK_REWRITES("burley_diffuse_bsdf(N, color(0.8), 0.333333)", "glossy_diffuse", "color(0.8) * diffuse(N)");
-    CHECK_REWRITES("diffuse_toon(N, 0.5, 0)", "glossy_diffuse", "color(0.5) * diffuse(N)");
     CHECK_REWRITES("subsurface(1.4, 0, color(1), color(0.7))", "glossy_diffuse", "color(0.7) * diffuse(N)");
     CHECK_REWRITES("subsurface_bssrdf(N, color(0.6), color(1), 0)", "glossy_diffuse", "color(0.6) * diffuse(N)");
-    CHECK_REWRITES("bssrdf(\"burley\", N, vector(1), color(0.3))", "glossy_diffuse", "color(0.3) * diffuse(N)");
-    CHECK_REWRITES("translucent(N)", "glossy_diffuse", "color(0.5) * diffuse(N)");
-    CHECK_REWRITES("translucent_bsdf(N, color(0.8))", "glossy_diffuse", "color(0.4) * diffuse(N)");
-    CHECK_REWRITES("thin_subsurface(N, vector(0), color(1), 0, 0.5)", "glossy_diffuse", "color(0.75) * diffuse(N)");
-    CHECK_REWRITES("sheen_bsdf(N, color(1), 1)", "glossy_diffuse", "color(0.25) * diffuse(N)");
-    CHECK_REWRITES("sheen(N, 1)", "glossy_diffuse", "color(0.25) * diffuse(N)");
-    CHECK_REWRITES("ashikhmin_velvet(N, 1)", "glossy_diffuse", "color(0.25) * diffuse(N)");
-    CHECK_REWRITES("chiang_hair_bsdf(N, vector(1, 0, 0), color(1), color(1), color(1), 1.55, 0.3, 0.3, 0.3, 1, 1, 1, 0.05, color(0.25))",
-                   "glossy_diffuse", "color(0.18498) * diffuse(N)");
-    CHECK_REWRITES("hair_chiang(N, color(0.25), 0.3, 1, 0, 0, 1.55)", "glossy_diffuse", "color(0.18498) * diffuse(N)");
-    CHECK_REWRITES("hair_huang(N, color(0.25), 1, 0, 1.55, 1, 1, 1, 1)", "glossy_diffuse", "color(0.18498) * diffuse(N)");
-    CHECK_REWRITES("hair_transmission(N, 0.1, 0.1, vector(1, 0, 0), 0)", "glossy_diffuse", "color(0.5) * diffuse(N)");
 }
 
 TEST_CASE("glossy_diffuse: glossy lobes form the Fresnel-layered top", "[rewrite][glossy_diffuse]") {
@@ -45,7 +28,6 @@ TEST_CASE("glossy_diffuse: glossy lobes form the Fresnel-layered top", "[rewrite
                    gd("0.04", "1", "0.1") + " + color(0.910503) * transparent()");
     CHECK_REWRITES("reflection(N)", "glossy_diffuse", gd("1", "1", "0"));
     CHECK_REWRITES("reflection(N, 1.5)", "glossy_diffuse", gd("0.04", "1", "0"));
-    CHECK_REWRITES("refraction(N, 1.5)", "glossy_diffuse", "color(0.910503) * transparent()");
     CHECK_REWRITES("dielectric_bsdf(N, vector(0), color(1), color(0), 0.1, 0.1, 1.5, \"ggx\")", "glossy_diffuse", gd("0.04", "1", "0.1"));
     CHECK_REWRITES("conductor_bsdf(N, vector(0), 0.1, 0.1, color(0.2), color(3), \"ggx\")", "glossy_diffuse", gd("0.92337", "1", "0.1"));
     CHECK_REWRITES("generalized_schlick_bsdf(N, vector(0), color(1), color(0), 0.1, 0.1, color(0.04), color(1), 5, \"ggx\")",
@@ -62,17 +44,11 @@ TEST_CASE("glossy_diffuse: glossy lobes form the Fresnel-layered top", "[rewrite
 }
 
 TEST_CASE("glossy_diffuse: emission, cutout and non-surface closures", "[rewrite][glossy_diffuse]") {
-    CHECK_REWRITES("emission()", "glossy_diffuse", "emission()");
-    CHECK_REWRITES("uniform_edf(color(2))", "glossy_diffuse", "color(2) * emission()");
-    CHECK_REWRITES("transparent()", "glossy_diffuse", "transparent()");
     CHECK_REWRITES("transparent_bsdf()", "glossy_diffuse", "transparent()");
-    CHECK_REWRITES("holdout() + diffuse(N)", "glossy_diffuse", "diffuse(N)");
     CHECK_REWRITES("medium_vdf(color(1), 1, color(1), 0, 1.3, 0) + diffuse(N)", "glossy_diffuse", "diffuse(N)");
 }
 
 TEST_CASE("glossy_diffuse: sums keep the reflected energy", "[rewrite][glossy_diffuse]") {
-    CHECK_REWRITES("0.5*diffuse(N) + 0.5*oren_nayar(N, 0)", "glossy_diffuse", "diffuse(N)");
-    CHECK_REWRITES("0.5*diffuse(N) + 0.5*diffuse(Ng)", "glossy_diffuse", "diffuse(normalize(0.5 * N + 0.5 * Ng))");
     // A diffuse lobe joins the base divided by 1 - A: 1 / (1 - 0.085714) = 1.09375.
     CHECK_REWRITES("diffuse(N) + microfacet(\"ggx\", N, vector(0), 0, 0, 1.5, 0)", "glossy_diffuse",
                    gd("0.04", "1", "0", "color(1.09375) * diffuse(N)"));
@@ -86,14 +62,10 @@ TEST_CASE("glossy_diffuse: sums keep the reflected energy", "[rewrite][glossy_di
     CHECK_REWRITES("diffuse(Ng) + microfacet(\"ggx\", N, vector(0), 0, 0, 1.5, 0)", "glossy_diffuse",
                    "layer(generalized_schlick_bsdf(N, vector(0), color(1), color(0), 0, 0, color(0.04), color(1), 5, \"ggx\"), color(1.09375) * diffuse(Ng))");
     CHECK_REWRITES("0.5*microfacet(\"ggx\", N, vector(0), 0, 0, 1.5, 0)", "glossy_diffuse", gd("0.02", "0.5", "0"));
-    CHECK_REWRITES("0.5*holdout() + diffuse(N)", "glossy_diffuse", "diffuse(N)");
     CHECK_REWRITES("0.25*diffuse(N)", "glossy_diffuse", "color(0.25) * diffuse(N)");
 }
 
 TEST_CASE("glossy_diffuse: layers", "[rewrite][glossy_diffuse]") {
-    CHECK_REWRITES("layer(holdout(), diffuse(N))", "glossy_diffuse", "diffuse(N)");
-    CHECK_REWRITES("layer(diffuse(N), holdout())", "glossy_diffuse", "diffuse(N)");
-    CHECK_REWRITES("layer(0.3*diffuse(N), diffuse(N))", "glossy_diffuse", "diffuse(N)");
     // The normal form itself is a fixed point.
     CHECK_REWRITES("layer(microfacet(\"ggx\", N, vector(0), 0, 0, 1.5, 0), diffuse(N))", "glossy_diffuse",
                    gd("0.04", "1", "0", "diffuse(N)"));

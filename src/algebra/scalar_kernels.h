@@ -2,7 +2,8 @@
 // The scalar maths of every foldable built-in, shared by the batched evaluator
 // (src/eval/evaluator.cpp, which calls these per lane inside its loops) and the
 // constant folder (src/algebra/fold.cpp), so that a folded constant and an
-// evaluated value never differ.
+// evaluated value never differ (tests/eval/test_fold_agrees.cpp checks every
+// foldable built-in). Header-only, so cl_algebra does not depend on cl_eval.
 //
 // Semantics follow OSL's "safe" maths (stdosl.h / opnoise / dual.h), not the C
 // library, because a shader can legally feed any value:
@@ -18,7 +19,7 @@
 
 #include "algebra/builtins.h"
 
-namespace cl::eval::k {
+namespace cl::k {
 
 constexpr float kPi = 3.14159265358979323846f;
 
@@ -46,6 +47,9 @@ inline float and_(float a, float b) { return (a != 0.0f && b != 0.0f) ? 1.0f : 0
 inline float or_(float a, float b) { return (a != 0.0f || b != 0.0f) ? 1.0f : 0.0f; }
 inline float not_(float a) { return a == 0.0f ? 1.0f : 0.0f; }
 inline float select(float c, float a, float b) { return c != 0.0f ? a : b; }
+// Comparisons of triples: == and the orderings hold when they hold for every
+// component; != is the negation of ==.
+inline float all3(float x, float y, float z) { return and_(and_(x, y), z); }
 // float -> int conversion truncates (OSL int(x)).
 inline float to_int(float a) { return std::trunc(a); }
 
@@ -430,4 +434,4 @@ inline bool scalar(Fn fn, const float* a, int nargs, bool int_result, float& out
     }
 }
 
-}  // namespace cl::eval::k
+}  // namespace cl::k

@@ -1,0 +1,37 @@
+#pragma once
+// Helpers of the scene-level render tests: write a scene file to a temporary folder and
+// load it into a World.
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "render/material_loader.h"
+#include "render/world.h"
+
+namespace cl::test {
+
+inline std::string write_scene(const std::string& name, const std::string& text) {
+    auto dir = std::filesystem::temp_directory_path() / "cl_test_render";
+    std::filesystem::create_directories(dir);
+    auto p = dir / name;
+    std::ofstream(p) << text;
+    return p.string();
+}
+
+struct LoadedWorld {
+    SourceManager sm;
+    Diagnostics diag{sm};
+    std::optional<render::Scene> scene;
+    std::unique_ptr<render::World> world;
+};
+
+inline std::unique_ptr<LoadedWorld> load_world(const std::string& path) {
+    auto l = std::make_unique<LoadedWorld>();
+    l->scene = render::load_scene(path, render::load_material_with_frontend, l->sm, l->diag);
+    if (l->scene) l->world = std::make_unique<render::World>(*l->scene, eval::CompileOptions{});
+    return l;
+}
+
+}  // namespace cl::test
