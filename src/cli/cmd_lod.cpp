@@ -31,21 +31,12 @@ int run_lod(const LodArgs& a) {
     SourceManager sm;
     Diagnostics diag(sm);
     const std::vector<std::string>& names = a.targets.empty() ? rw::default_lod_targets() : a.targets;
-    std::vector<std::unique_ptr<rw::RuleSet>> owned;
-    std::vector<const rw::RuleSet*> sets;
-    for (const std::string& n : names) {
-        std::string path = rw::rules_path_for_target(n);
-        if (!std::filesystem::is_regular_file(path)) {
-            std::fprintf(stderr, "%s: error: no rule file for target '%s'\n", path.c_str(), n.c_str());
-            return kExitBadInput;
-        }
-        owned.push_back(rw::load_rule_set(path, sm, diag));
-        if (!owned.back()) {
-            diag.print(stderr);
-            return kExitBadInput;
-        }
-        sets.push_back(owned.back().get());
+    rw::LodRuleSets rules;
+    if (!rw::load_lod_rule_sets(names, sm, diag, rules)) {
+        diag.print(stderr);
+        return kExitBadInput;
     }
+    const std::vector<const rw::RuleSet*>& sets = rules.sets;
     std::unique_ptr<Material> m = a.file.empty() ? load_expression(a.expr, sm, diag) : load_shader_file(a.file, sm, diag);
     diag.print(stderr);
     if (!m) return kExitBadInput;

@@ -50,16 +50,12 @@ int run_trade(const TradeArgs& a) {
         return kExitBadInput;
     }
     std::vector<std::string> targets = a.targets.empty() ? rw::default_lod_targets() : a.targets;
-    std::vector<std::unique_ptr<rw::RuleSet>> owned;
-    std::vector<const rw::RuleSet*> sets;
-    for (const std::string& t : targets) {
-        owned.push_back(rw::load_rule_set(rw::rules_path_for_target(t), sm, diag));
-        if (!owned.back()) {
-            diag.print(stderr);
-            return kExitBadInput;
-        }
-        sets.push_back(owned.back().get());
+    rw::LodRuleSets rules;
+    if (!rw::load_lod_rule_sets(targets, sm, diag, rules)) {
+        diag.print(stderr);
+        return kExitBadInput;
     }
+    const std::vector<const rw::RuleSet*>& sets = rules.sets;
     trade::TradeOptions opt;
     opt.scene_path = a.scene;
     opt.spp = a.spp;

@@ -44,16 +44,12 @@ int run_simplify_max_error(const std::string& file, const std::string& out, bool
     trade::cost_order_from_name(a.cost, order);
     SourceManager sm;
     Diagnostics diag(sm);
-    std::vector<std::unique_ptr<rw::RuleSet>> owned;
-    std::vector<const rw::RuleSet*> sets;
-    for (const std::string& t : rw::default_lod_targets()) {
-        owned.push_back(rw::load_rule_set(rw::rules_path_for_target(t), sm, diag));
-        if (!owned.back()) {
-            diag.print(stderr);
-            return kExitBadInput;
-        }
-        sets.push_back(owned.back().get());
+    rw::LodRuleSets rules;
+    if (!rw::load_lod_rule_sets(rw::default_lod_targets(), sm, diag, rules)) {
+        diag.print(stderr);
+        return kExitBadInput;
     }
+    const std::vector<const rw::RuleSet*>& sets = rules.sets;
     trade::TradeOptions opt;
     opt.scene_path = a.scene;
     opt.spp = a.spp;

@@ -66,18 +66,16 @@ bool exr_finite(const std::string& path) {
 struct RuleSets {
     SourceManager sm;
     Diagnostics diag{sm};
-    std::vector<std::unique_ptr<rw::RuleSet>> owned;
-    RuleSets() {
-        for (const std::string& t : rw::default_lod_targets())
-            owned.push_back(rw::load_rule_set(rw::rules_path_for_target(t), sm, diag));
-    }
+    rw::LodRuleSets sets;
+    bool loaded = rw::load_lod_rule_sets(rw::default_lod_targets(), sm, diag, sets);
+    const std::vector<std::unique_ptr<rw::RuleSet>>& owned = sets.owned;
 };
 
 }  // namespace
 
 TEST_CASE("extreme materials: simplify, bake and validate stay finite", "[extremes]") {
     static RuleSets rules;
-    for (const auto& rs : rules.owned) REQUIRE(rs);
+    REQUIRE(rules.loaded);
     // Baked textures must lie under the scene's folder (the texture roots), so the
     // scene (which names no file) is copied next to them.
     fs::path bake_dir = fs::temp_directory_path() / ("closure_lod_extremes_" + std::to_string(::getpid()));

@@ -47,14 +47,9 @@ fs::path write_shader(const std::string& name, const std::string& body) {
 struct Chain {
     SourceManager sm;
     Diagnostics diag{sm};
-    std::vector<std::unique_ptr<rw::RuleSet>> owned;
-    std::vector<const rw::RuleSet*> sets;
-    Chain() {
-        for (const std::string& t : rw::default_lod_targets()) {
-            owned.push_back(rw::load_rule_set(rw::rules_path_for_target(t), sm, diag));
-            sets.push_back(owned.back().get());
-        }
-    }
+    rw::LodRuleSets rules;
+    const std::vector<const rw::RuleSet*>& sets = rules.sets;
+    bool loaded = rw::load_lod_rule_sets(rw::default_lod_targets(), sm, diag, rules);
 };
 
 TradeOptions small_options() {
@@ -116,6 +111,7 @@ TEST_CASE("screen footprint of the example sphere", "[trade][footprint]") {
 TEST_CASE("measured: a gold conductor keeps a rich level for a small bound, diffuse for a large one",
           "[trade][choice][render]") {
     static Chain chain;
+    REQUIRE(chain.loaded);
     fs::path gold = write_shader("gold_smooth",
                                  "    vector U = normalize(dPdu);\n"
                                  "    Ci = conductor_bsdf(N, U, 0.05, 0.05, color(0.18, 0.42, 1.37), "
@@ -167,6 +163,7 @@ TEST_CASE("bake cost: constant arguments fold and cost nothing", "[trade][bake]"
 
 TEST_CASE("measured: a procedural material is baked at the scene's screen size", "[trade][bake][render]") {
     static Chain chain;
+    REQUIRE(chain.loaded);
     fs::path noisy = write_shader("noisy_plastic",
                                   "    color c = color(noise(\"perlin\", P * 4.0), 0.3, 0.2);\n"
                                   "    Ci = 0.8 * diffuse(N) * c + 0.2 * microfacet(\"ggx\", N, 0.3, 1.5, 0);");
