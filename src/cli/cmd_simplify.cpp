@@ -45,6 +45,11 @@ std::string parse_overrides(const std::vector<std::string>& in, std::vector<std:
 }
 
 int run_simplify(const SimplifyArgs& a) {
+    // The chosen level is not baked yet: refuse the pair rather than drop --bake silently.
+    if (a.max_error.given() && (a.bake.given() || a.bake.list)) {
+        std::fprintf(stderr, "closure-lod simplify: --max-error cannot be combined with --bake yet\n");
+        return kExitBadInput;
+    }
     if (a.max_error.given()) return run_simplify_max_error(a.file, a.out, a.json, a.max_error);
     if (a.file.empty() == a.expr.empty()) {
         std::fprintf(stderr, "closure-lod simplify: give exactly one of FILE or -e EXPR\n");
