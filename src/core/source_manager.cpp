@@ -25,6 +25,10 @@ std::optional<uint32_t> SourceManager::load(const std::string& path) {
     return add(path, ss.str());
 }
 
+SourceLoc SourceManager::file_location(std::string path) {
+    return SourceLoc{add(std::move(path), ""), 0, 0};
+}
+
 const std::string& SourceManager::name(uint32_t id) const {
     static const std::string none = "<unknown>";
     if (id == 0 || id > files_.size()) return none;

@@ -18,6 +18,9 @@ public:
     uint32_t add(std::string name, std::string text);
     // Reads a file; nullopt if it cannot be read (the caller reports the error).
     std::optional<uint32_t> load(const std::string& path);
+    // A location that names a whole file (no line or column), for errors about the file
+    // itself: one that cannot be read, or a rule file that does not exist.
+    SourceLoc file_location(std::string path);
 
     const std::string& name(uint32_t id) const;
     std::string_view text(uint32_t id) const;

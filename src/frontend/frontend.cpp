@@ -109,8 +109,7 @@ const ast::ShaderDecl* parse_shader_file(const std::string& path, SourceManager&
                                          const FrontendOptions& opt, Program& prog, Lowerer& L) {
     std::optional<uint32_t> fid = sm.load(path);
     if (!fid) {
-        uint32_t id = sm.add(path, "");
-        diag.error(SourceLoc{id, 0, 0}, "cannot read the file");
+        diag.error(sm.file_location(path), "cannot read the file");
         return nullptr;
     }
     return parse_shader_source(*fid, path, sm, diag, opt, prog, L);

@@ -108,7 +108,7 @@ std::optional<Scene> load_scene(const std::string& path, const MaterialLoader& l
     std::optional<uint32_t> file = sm.load(path);
     if (!file) {
         // Name the file in the location (line 0: no source line to show).
-        diag.error(SourceLoc{sm.add(path, ""), 0, 0}, "cannot read scene file");
+        diag.error(sm.file_location(path), "cannot read scene file");
         return std::nullopt;
     }
     std::string_view text = sm.text(*file);

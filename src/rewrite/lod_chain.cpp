@@ -11,7 +11,7 @@ bool load_lod_rule_sets(const std::vector<std::string>& targets, SourceManager& 
         // Checked here so a typo in a target name says so, not "cannot open file".
         if (!std::filesystem::is_regular_file(path)) {
             // A location naming the path (line 0: no source line to show).
-            diag.error(SourceLoc{sm.add(path, ""), 0, 0}, "no rule file for target '{}'", t);
+            diag.error(sm.file_location(path), "no rule file for target '{}'", t);
             return false;
         }
         out.owned.push_back(load_rule_set(path, sm, diag));
