@@ -60,7 +60,7 @@ cl_stage(cl_metrics metrics)
 cl_stage(cl_pipeline pipeline cl_core nlohmann_json::nlohmann_json TBB::tbb xxhash)
 cl_stage(cl_render render cl_eval cl_metrics embree tinyobjloader::tinyobjloader)
 
-cl_stage(cl_trade trade cl_render cl_rewrite cl_frontend cl_metrics cl_bake)
+cl_stage(cl_trade trade cl_render cl_rewrite cl_frontend cl_metrics cl_bake cl_emit)
 
 file(GLOB CL_CLI_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(closure-lod ${CL_CLI_SRC})

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang (ASan + UBSan) and runs each for a fixed
 # budget, seeded with the project's shaders and rule files. Prints the executions.
-#   bash cmake/fuzz.sh [SECONDS_PER_TARGET]   (default 120)
+#   bash cmake/fuzz.sh [SECONDS_PER_TARGET]   (default 120); CL_JOBS (default nproc) sets the build jobs
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECS=${1:-120}
@@ -15,7 +15,7 @@ if ! command -v clang++-14 >/dev/null; then
 fi
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
   -DCLOSURE_LOD_FUZZ=ON -DCLOSURE_LOD_SANITIZE=ON
-cmake --build build-fuzz -j "$(nproc)" --target fuzz_frontend fuzz_rules
+cmake --build build-fuzz -j "${CL_JOBS:-$(nproc)}" --target fuzz_frontend fuzz_rules
 mkdir -p build-fuzz/corpus-frontend build-fuzz/corpus-rules
 find shaders -name '*.osl' -size -64k | head -400 | xargs -I{} cp {} build-fuzz/corpus-frontend/ 2>/dev/null || true
 cp rules/*.rules build-fuzz/corpus-rules/ 2>/dev/null || true

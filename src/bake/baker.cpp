@@ -15,6 +15,7 @@
 #include <set>
 
 #include "bake/exr_writer.h"
+#include "bake/half_rows.h"
 #include "bake/uv_mesh.h"
 #include "core/progress.h"
 #include "eval/color.h"
@@ -143,11 +144,31 @@ struct Job {
 // Per-thread buffers for one row of lanes.
 struct RowScratch {
     eval::Evaluator ev;
-    std::vector<float> u, v, P[3], N[3], I[3];
+    std::vector<float> u, v, P[3], N[3], I[3], dPdu[3], dPdv[3];
     std::vector<int> texel;  // lane -> x
     std::vector<std::vector<float>> out;  // root*3 + c -> lanes
     std::vector<std::array<float*, 3>> outp;  // the evaluator's view of `out`
+    std::vector<float> avg[3];            // one texel value per covered texel (spp > 1)
 };
+
+// What one row of one job held: the half/float statistics and, per channel, the
+// range and sum of its texels (for the constant test). Kept per row and merged in
+// row order, so that the sums, and so the folded value, do not depend on threads.
+struct RowSummary {
+    ValueStats stats;
+    float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    double sum[3] = {0, 0, 0};
+    size_t n = 0;
+};
+
+// The per-channel range and sum of n values (one pass, vectorised).
+void range_sum(const float* x, size_t n, float& lo, float& hi, double& sum) {
+    float l = x[0], h = x[0];
+    double s = 0;
+    for (size_t i = 0; i < n; ++i) l = std::min(l, x[i]), h = std::max(h, x[i]);
+    for (size_t i = 0; i < n; ++i) s += double(x[i]);
+    lo = l, hi = h, sum = s;
+}
 
 }  // namespace
 
@@ -161,7 +182,10 @@ std::string BakeSummary::report() const {
         s += "\n";
     }
     for (const FoldedConstant& c : constants)
-        s += fmt::format("  {:<14} folded to the constant ({:g}, {:g}, {:g})\n", c.name, c.value[0], c.value[1], c.value[2]);
+        s += fmt::format("  {:<14} folded to the constant ({:g}, {:g}, {:g}){}\n", c.name, c.value[0], c.value[1], c.value[2],
+                         c.baked ? fmt::format(": its baked texels agree within {:g}, no texture written",
+                                               eval::kConstantTextureEpsilon)
+                                 : "");
     for (const std::string& k : kept) s += fmt::format("  {:<14} kept: uniform (depends on shader parameters)\n", k);
     for (const std::string& f : folded_textures) s += fmt::format("  constant input texture folded: {}\n", f);
     return s;
@@ -197,7 +221,17 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
 
     std::optional<UvMesh> mesh;
     if (!opt.mesh_path.empty()) mesh = load_obj(opt.mesh_path);
-    sum.resolution = choose_resolution(opt, mesh ? mesh->world_area : 0, mesh ? mesh->uv_area : 0, &sum.resolution_reason);
+    try {
+        sum.resolution = choose_resolution(opt, mesh ? mesh->world_area : 0, mesh ? mesh->uv_area : 0, &sum.resolution_reason);
+    } catch (const BakeError& e) {
+        // Located at the first argument that would be baked (the one the resolution
+        // is for), so that the message reads "file:line:col: error: ...".
+        size_t first = 0;
+        while (first < targets.size() && var[folded[first]] <= eval::Variation::Uniform) ++first;
+        if (first == targets.size()) throw;
+        throw BakeError(fmt::format("{}: {} (for bake target '{}')", where(m, opt.compile, m.term(targets[first].term).loc),
+                                    e.what(), targets[first].name));
+    }
     const int res = sum.resolution;
     const std::vector<int> tiles = mesh ? mesh->udims : std::vector<int>{1001};
 
@@ -257,31 +291,48 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
     tbb::enumerable_thread_specific<RowScratch> scratch;
     Progress progress("bake", tiles.size() * size_t(res));
 
+    // Without a mesh (no dilation) and unless float is forced, rows are converted to
+    // half as they are evaluated, with the statistics the format decision needs; a
+    // texture whose values turn out to need float is evaluated again into floats.
+    std::vector<std::vector<RowSummary>> rowsum(jobs.size(), std::vector<RowSummary>(size_t(res)));
+    std::vector<std::array<double, 3>> job_sum(jobs.size());
+    std::vector<std::array<float, 3>> job_lo(jobs.size()), job_hi(jobs.size());
+    std::vector<size_t> job_texels(jobs.size(), 0);
+
     for (size_t ti = 0; ti < tiles.size(); ++ti) {
         const int udim = tiles[ti];
         const float ou = float(udim_u(udim)), ov = float(udim_v(udim));
         std::optional<Coverage> cov;
         if (mesh) cov = rasterize(*mesh, udim, res, res);
+        const bool half_rows = !cov && opt.format != PixelFormat::Float;
         for (size_t j = 0; j < jobs.size(); ++j) {
             BakedImage img;
             img.width = img.height = res, img.channels = jobs[j].channels;
-            img.px.assign(size_t(res) * res * img.channels, 0.0f);
+            const size_t n = size_t(res) * res * size_t(img.channels);
+            if (half_rows) img.half.reset(new uint16_t[n]);  // every texel is written below
+            else img.px.assign(n, 0.0f);
             images[j].push_back(std::move(img));
         }
-        arena->execute([&] {
+        // Evaluates the rows of the tile for the jobs in `active`; the first pass also
+        // counts non-finite values and advances the progress bar.
+        auto run_tile = [&](const std::vector<uint8_t>& active, bool first) {
+          arena->execute([&] {
             tbb::parallel_for(tbb::blocked_range<int>(0, res, 1), [&](const tbb::blocked_range<int>& rows) {
                 RowScratch& rs = scratch.local();
                 const size_t max_lanes = size_t(res) * spt;
                 auto grow = [&](std::vector<float>& a) { if (a.size() < max_lanes) a.resize(max_lanes); };
                 grow(rs.u), grow(rs.v);
                 if (need_geometry)
-                    for (int c = 0; c < 3; ++c) grow(rs.P[c]), grow(rs.N[c]), grow(rs.I[c]);
+                    for (int c = 0; c < 3; ++c)
+                        grow(rs.P[c]), grow(rs.N[c]), grow(rs.I[c]), grow(rs.dPdu[c]), grow(rs.dPdv[c]);
                 rs.out.resize(jobs.size() * 3);
                 for (auto& o : rs.out) grow(o);
                 rs.outp.resize(jobs.size());
                 for (size_t j = 0; j < jobs.size(); ++j)
                     for (int c = 0; c < 3; ++c) rs.outp[j][c] = rs.out[j * 3 + c].data();
                 if (rs.texel.size() < size_t(res)) rs.texel.resize(size_t(res));
+                if (spt > 1)
+                    for (auto& a : rs.avg) if (a.size() < size_t(res)) a.resize(size_t(res));
                 for (int y = rows.begin(); y < rows.end(); ++y) {
                     // Lanes: the covered texels of the row, spt samples each.
                     size_t nt = 0, lane = 0;
@@ -300,13 +351,18 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
                             }
                             rs.u[lane] = ou + lu, rs.v[lane] = ov + lv;
                             if (mesh) {
-                                float P[3], N[3];
+                                float P[3], N[3], du[3], dv[3];
                                 interpolate(*mesh, tri, udim, lu, lv, P, N);
-                                for (int c = 0; c < 3; ++c) rs.P[c][lane] = P[c], rs.N[c][lane] = N[c], rs.I[c][lane] = -N[c];
+                                surface_derivatives(*mesh, tri, du, dv);
+                                for (int c = 0; c < 3; ++c) {
+                                    rs.P[c][lane] = P[c], rs.N[c][lane] = N[c], rs.I[c][lane] = -N[c];
+                                    rs.dPdu[c][lane] = du[c], rs.dPdv[c][lane] = dv[c];
+                                }
                             } else if (opt.planar) {
                                 rs.P[0][lane] = rs.u[lane], rs.P[1][lane] = rs.v[lane], rs.P[2][lane] = 0;
                                 rs.N[0][lane] = 0, rs.N[1][lane] = 0, rs.N[2][lane] = 1;
                                 rs.I[0][lane] = 0, rs.I[1][lane] = 0, rs.I[2][lane] = -1;
+                                for (int c = 0; c < 3; ++c) rs.dPdu[c][lane] = c == 0, rs.dPdv[c][lane] = c == 1;
                             }
                         }
                     }
@@ -315,25 +371,28 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
                         in.n = lane;
                         in.u = rs.u.data(), in.v = rs.v.data();
                         if (need_geometry)
-                            for (int c = 0; c < 3; ++c) in.P[c] = rs.P[c].data(), in.N[c] = rs.N[c].data(), in.I[c] = rs.I[c].data();
+                            for (int c = 0; c < 3; ++c) {
+                                in.P[c] = rs.P[c].data(), in.N[c] = rs.N[c].data(), in.I[c] = rs.I[c].data();
+                                in.dPdu[c] = rs.dPdu[c].data(), in.dPdv[c] = rs.dPdv[c].data();
+                            }
                         rs.ev.run(prog, in,
                                   std::span<float* const[3]>(reinterpret_cast<float* const(*)[3]>(rs.outp.data()),
                                                              rs.outp.size()));
-                        // Average the samples of each texel; an Inf sample (FLT_MAX after the
-                        // evaluator's scrub) makes its texel that marker.
                         for (size_t j = 0; j < jobs.size(); ++j) {
+                            if (!active[j]) continue;
                             BakedImage& img = images[j][ti];
                             const int nc = img.channels;
-                            float* row = img.px.data() + size_t(y) * res * nc;
-                            if (spt == 1) {  // one sample: the texel is the value
-                                for (int c = 0; c < nc; ++c) {
-                                    const float* o = rs.out[j * 3 + c].data();
-                                    for (size_t t = 0; t < nt; ++t) row[size_t(rs.texel[t]) * nc + c] = o[t];
-                                }
-                                continue;
-                            }
+                            // The texel values of the row, one array per channel: the sample
+                            // itself, or the average of the samples, where an Inf sample
+                            // (FLT_MAX after the evaluator's scrub) makes its texel that marker.
+                            const float* vals[3] = {nullptr, nullptr, nullptr};
                             for (int c = 0; c < nc; ++c) {
                                 const float* o = rs.out[j * 3 + c].data();
+                                if (spt == 1) {
+                                    vals[c] = o;
+                                    continue;
+                                }
+                                float* a = rs.avg[c].data();
                                 for (size_t t = 0; t < nt; ++t) {
                                     float acc = 0, marker = 0;
                                     for (int s = 0; s < spt; ++s) {
@@ -341,19 +400,63 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
                                         if (x == FLT_MAX || x == -FLT_MAX) marker = x;
                                         acc += x;
                                     }
-                                    row[size_t(rs.texel[t]) * nc + c] = marker != 0 ? marker : acc / float(spt);
+                                    a[t] = marker != 0 ? marker : acc / float(spt);
                                 }
+                                vals[c] = a;
+                            }
+                            RowSummary& rsum = rowsum[j][size_t(y)];
+                            rsum = RowSummary{};
+                            rsum.n = nt;
+                            for (int c = 0; c < nc; ++c) range_sum(vals[c], nt, rsum.lo[c], rsum.hi[c], rsum.sum[c]);
+                            if (!img.px.empty()) {
+                                float* row = img.px.data() + size_t(y) * res * nc;
+                                for (int c = 0; c < nc; ++c)
+                                    for (size_t t = 0; t < nt; ++t) row[size_t(rs.texel[t]) * nc + c] = vals[c][t];
+                            } else {  // no mesh: every texel of the row, in order
+                                for (int c = 0; c < nc; ++c) rsum.stats.add(vals[c], nt);
+                                planes_to_half(vals, nc, nt, img.half.get() + size_t(y) * res * nc);
                             }
                         }
+                    } else {
+                        for (size_t j = 0; j < jobs.size(); ++j)
+                            if (active[j]) rowsum[j][size_t(y)] = RowSummary{};
                     }
-                    if (opt.progress) progress.advance();
+                    if (first && opt.progress) progress.advance();
                 }
             });
-        });
-        for (RowScratch& rs : scratch) {
-            for (size_t j = 0; j < jobs.size(); ++j) nonfinite[j] += rs.ev.nonfinite_count(j);
-            rs.ev.reset_counts();
+          });
+            for (RowScratch& rs : scratch) {
+                if (first)
+                    for (size_t j = 0; j < jobs.size(); ++j) nonfinite[j] += rs.ev.nonfinite_count(j);
+                rs.ev.reset_counts();
+            }
+        };
+        run_tile(std::vector<uint8_t>(jobs.size(), 1), true);
+
+        // Per job: the tile's statistics and range, merged in row order.
+        std::vector<uint8_t> redo(jobs.size(), 0);
+        for (size_t j = 0; j < jobs.size(); ++j) {
+            BakedImage& img = images[j][ti];
+            for (size_t y = 0; y < size_t(res); ++y) {
+                const RowSummary& r = rowsum[j][y];
+                if (img.half) img.half_stats.merge(r.stats);
+                if (r.n == 0) continue;
+                for (int c = 0; c < img.channels; ++c) {
+                    const bool first_row = job_texels[j] == 0;
+                    job_lo[j][c] = first_row ? r.lo[c] : std::min(job_lo[j][c], r.lo[c]);
+                    job_hi[j][c] = first_row ? r.hi[c] : std::max(job_hi[j][c], r.hi[c]);
+                    job_sum[j][c] += r.sum[c];
+                }
+                job_texels[j] += r.n;
+            }
+            if (img.half && opt.format == PixelFormat::Auto && decide_float(img.half_stats, nullptr)) {
+                img.half.reset();
+                img.half_stats = ValueStats{};
+                img.px.assign(size_t(res) * res * size_t(img.channels), 0.0f);
+                redo[j] = 1;
+            }
         }
+        if (std::find(redo.begin(), redo.end(), 1) != redo.end()) run_tile(redo, false);
         if (cov) {
             sum.texels += cov->covered;
             for (size_t j = 0; j < jobs.size(); ++j) {
@@ -372,6 +475,28 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
     const std::string linear = eval::ColorConfig::process()->linear_name();
     for (size_t j = 0; j < jobs.size(); ++j) {
         const BakeTarget& tg = targets[jobs[j].target];
+        const Term& src = m.term(tg.term);
+        // A texture whose texels all agree (the rule of constant input textures,
+        // eval/partial_eval.h) becomes its mean: no file. One texel says nothing
+        // about the variation, and a texture with NaN/Inf samples is kept.
+        float mean[3] = {0, 0, 0};
+        bool constant = opt.fold_constant_bakes && job_texels[j] > 1 && nonfinite[j] == 0;
+        for (int c = 0; constant && c < jobs[j].channels; ++c) {
+            mean[c] = float(job_sum[j][c] / double(job_texels[j]));
+            constant = job_hi[j][c] - job_lo[j][c] <= eval::kConstantTextureEpsilon * std::max(1.0f, std::fabs(mean[c]));
+        }
+        if (constant) {
+            if (jobs[j].channels == 1) mean[1] = mean[2] = mean[0];
+            FoldedConstant fc;
+            fc.name = tg.name, fc.source = tg.term, fc.baked = true;
+            fc.constant = is_triple(src.type) ? m.const_triple(src.type, mean[0], mean[1], mean[2], src.loc)
+                                              : m.const_float(mean[0], src.loc);
+            std::copy(mean, mean + 3, fc.value);
+            sum.constants.push_back(fc);
+            result.substitutions.emplace_back(tg.term, fc.constant);
+            images[j].clear();
+            continue;
+        }
         BakedTexture bt;
         bt.name = tg.name;
         bt.source = tg.term;
@@ -403,10 +528,9 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
             bt.format_reason = wr.reason;
             bt.clamped += wr.clamped;
             bt.files.push_back(file);
-            images[j][ti].px = {};
+            images[j][ti] = {};
         }
         sum.nonfinite += bt.nonfinite;
-        const Term& src = m.term(tg.term);
         TermId tex = m.call(Fn::Texture, is_triple(src.type) ? src.type : Type::Float,
                             {m.const_string(bt.path), m.global(GlobalId::u), m.global(GlobalId::v)}, src.loc);
         bt.texture_term = tex;

@@ -17,10 +17,16 @@
 // folded, see eval/partial_eval.h):
 //   constant        -> substituted by the constant (no file), listed in summary.constants
 //   uniform         -> kept as is (depends on shader parameters), listed in summary.kept
-//   varying over UV -> baked over [0,1]^2, or over the UDIM tiles the mesh uses
-//   position (P, N, I, ...) -> baked with P and N rasterised from the mesh in UV space;
+//   varying over UV -> baked over [0,1]^2, or over the UDIM tiles the mesh uses;
+//                      when the baked texels all agree (more than one texel, the
+//                      rule of eval/partial_eval.h: range <= 1e-4 * max(1, |mean|)
+//                      per channel, no NaN/Inf), the mean replaces it, no file is
+//                      written, and summary.constants lists it with `baked` set
+//   position (P, N, I, ...) -> baked with P and N rasterised from the mesh in UV space
+//                      (dPdu and dPdv from each triangle's UV map);
 //                      without a mesh an error, or the planar approximation
-//                      P = (u, v, 0), N = Ng = (0, 0, 1), I = (0, 0, -1) when
+//                      P = (u, v, 0), N = Ng = (0, 0, 1), I = (0, 0, -1),
+//                      dPdu = (1, 0, 0), dPdv = (0, 1, 0) when
 //                      BakeOptions::planar is set
 // The substitute of a baked term is texture("<out_dir>/<material>_<name>.exr", u, v)
 // ("<...>.<UDIM>.exr" for several tiles), built in the same Material with
@@ -92,6 +98,7 @@ struct BakeOptions {
     bool mipmap = false;  // tiled and MIP-mapped (OIIO make_texture) for a texture system
     int threads = 0;      // 0: all cores (TBB's default)
     bool progress = true; // a progress bar on stderr when it is a terminal
+    bool fold_constant_bakes = true;  // a texture whose texels come out constant becomes a constant
     eval::CompileOptions compile;  // texture roots and cache for the inputs
 };
 
@@ -124,6 +131,7 @@ struct FoldedConstant {
     TermId source = kNoTerm;
     TermId constant = kNoTerm;
     float value[3] = {0, 0, 0};
+    bool baked = false;  // it varied in the graph but its baked texels came out constant
 };
 
 struct BakeSummary {

@@ -1,6 +1,5 @@
 #include "bake/exr_writer.h"
 
-#include <Imath/half.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
@@ -10,14 +9,15 @@
 
 #include <cfloat>
 #include <cmath>
+#include <stdexcept>
 
+#include "bake/half_rows.h"
 #include "core/atomic_file.h"
 
 namespace cl::bake {
 
 namespace {
 
-constexpr float kHalfMax = 65504.0f;
 constexpr float kHalfMinNormal = 6.103515625e-05f;  // 2^-14
 
 const char* compression_name(Compression c) {
@@ -31,38 +31,45 @@ const char* compression_name(Compression c) {
 
 bool is_marker(float x) { return x == FLT_MAX || x == -FLT_MAX; }
 
-struct Stats {
-    float max_abs = 0;
-    size_t nonzero = 0, tiny = 0, markers = 0, over_half = 0;
-};
-
 // One parallel pass over the texels (bakes are large; this must not be serial).
-Stats scan(const std::vector<float>& px) {
+ValueStats scan(const std::vector<float>& px) {
     return tbb::parallel_reduce(
-        tbb::blocked_range<size_t>(0, px.size(), 1 << 16), Stats{},
-        [&](const tbb::blocked_range<size_t>& r, Stats s) {
-            for (size_t i = r.begin(); i < r.end(); ++i) {
-                float x = px[i];
-                if (is_marker(x)) {
-                    ++s.markers;
-                    continue;
-                }
-                float a = std::fabs(x);
-                s.max_abs = std::max(s.max_abs, a);
-                s.nonzero += a > 0;
-                s.tiny += a > 0 && a < kHalfMinNormal;
-                s.over_half += a > kHalfMax;
-            }
+        tbb::blocked_range<size_t>(0, px.size(), 1 << 16), ValueStats{},
+        [&](const tbb::blocked_range<size_t>& r, ValueStats s) {
+            s.add(px.data() + r.begin(), r.size());
             return s;
         },
-        [](Stats a, const Stats& b) {
-            a.max_abs = std::max(a.max_abs, b.max_abs);
-            a.nonzero += b.nonzero, a.tiny += b.tiny, a.markers += b.markers, a.over_half += b.over_half;
+        [](ValueStats a, const ValueStats& b) {
+            a.merge(b);
             return a;
         });
 }
 
-bool decide(const Stats& st, std::string* reason) {
+}  // namespace
+
+void ValueStats::add(const float* x, size_t n) {
+    // Counts as selects (no branches), so that the loop vectorises.
+    float mx = max_abs;
+    size_t nz = 0, tn = 0, mk = 0, ov = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const float v = x[i];
+        const bool m = is_marker(v);
+        const float a = std::fabs(v);
+        mx = std::max(mx, m ? 0.0f : a);
+        nz += !m && a > 0;
+        tn += !m && a > 0 && a < kHalfMinNormal;
+        ov += !m && a > kHalfMax;
+        mk += m;
+    }
+    max_abs = mx, nonzero += nz, tiny += tn, markers += mk, over_half += ov;
+}
+
+void ValueStats::merge(const ValueStats& o) {
+    max_abs = std::max(max_abs, o.max_abs);
+    nonzero += o.nonzero, tiny += o.tiny, markers += o.markers, over_half += o.over_half;
+}
+
+bool decide_float(const ValueStats& st, std::string* reason) {
     if (st.max_abs > kHalfMax) {
         if (reason) *reason = fmt::format("float: values up to {:g} exceed half's 65504", st.max_abs);
         return true;
@@ -77,15 +84,18 @@ bool decide(const Stats& st, std::string* reason) {
     return false;
 }
 
+namespace {
 }  // namespace
 
-bool needs_float(const BakedImage& img, std::string* reason) { return decide(scan(img.px), reason); }
+bool needs_float(const BakedImage& img, std::string* reason) {
+    return decide_float(img.half ? img.half_stats : scan(img.px), reason);
+}
 
 ExrWriteReport write_exr(const std::string& path, BakedImage& img, const ExrWriteOptions& opt) {
     ExrWriteReport rep;
     std::string why;
-    const Stats st = scan(img.px);
-    bool want_float = decide(st, &why);
+    const ValueStats st = img.half ? img.half_stats : scan(img.px);
+    bool want_float = decide_float(st, &why);
     switch (opt.format) {
         case PixelFormat::Auto: rep.is_float = want_float, rep.reason = why; break;
         case PixelFormat::Float: rep.is_float = true, rep.reason = "float (requested)"; break;
@@ -94,6 +104,7 @@ ExrWriteReport write_exr(const std::string& path, BakedImage& img, const ExrWrit
             rep.reason = want_float ? "half (requested; " + why + ": clamped)" : "half (requested)";
             break;
     }
+    if (img.half && rep.is_float) throw std::logic_error("write_exr: a half image whose values need float");
     rep.infinite = st.markers;
     rep.clamped = rep.is_float ? 0 : st.over_half;
     const int nc = img.channels;
@@ -103,30 +114,22 @@ ExrWriteReport write_exr(const std::string& path, BakedImage& img, const ExrWrit
     spec.attribute("compression", compression_name(opt.compression));
     for (const auto& [k, v] : opt.metadata) spec.attribute(k, v);
 
-    // Replacement of markers and the half conversion in one parallel pass: the
-    // encoder then only compresses.
-    std::vector<Imath::half> halves;
+    // Markers need no replacement in float (they are the largest finite value
+    // already); the half conversion clamps them and out-of-range values to +-65504
+    // (half_rows.h), in one parallel pass, so that the encoder only compresses.
     const void* data = img.px.data();
     OIIO::TypeDesc data_type = OIIO::TypeDesc::FLOAT;
-    if (!rep.is_float) halves.resize(img.px.size());
-    const bool to_half = !rep.is_float;
-    const bool fix = st.markers > 0 || (to_half && st.over_half > 0);
-    if (fix || to_half) {
-        const float fmax = rep.is_float ? FLT_MAX : kHalfMax;
+    std::unique_ptr<uint16_t[]> halves;
+    if (img.half) {
+        data = img.half.get();
+        data_type = OIIO::TypeDesc::HALF;
+    } else if (!rep.is_float) {
+        halves.reset(new uint16_t[img.px.size()]);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, img.px.size(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
-            for (size_t i = r.begin(); i < r.end(); ++i) {
-                float x = img.px[i];
-                if (fix) {
-                    if (is_marker(x)) x = x > 0 ? fmax : -fmax;
-                    else if (to_half) x = std::clamp(x, -kHalfMax, kHalfMax);
-                    img.px[i] = x;
-                }
-                if (to_half) halves[i] = Imath::half(x);
-            }
+            const float* src = img.px.data() + r.begin();
+            planes_to_half(&src, 1, r.size(), halves.get() + r.begin());
         });
-    }
-    if (to_half) {
-        data = halves.data();
+        data = halves.get();
         data_type = OIIO::TypeDesc::HALF;
     }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Writing a baked image as EXR: the half/float decision, the replacement of
 // non-finite values, compression, metadata, optional MIP-mapping, atomic rename.
+#include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -9,9 +11,26 @@
 
 namespace cl::bake {
 
+// What the half/float decision needs to know about the values of an image.
+struct ValueStats {
+    float max_abs = 0;  // over the finite values (markers excluded)
+    size_t nonzero = 0, tiny = 0, markers = 0, over_half = 0;
+    void add(const float* x, size_t n);  // one pass, vectorised
+    void merge(const ValueStats& o);
+};
+
+// The format decision for values with these statistics (see baker.h): true for
+// float, with its reason.
+bool decide_float(const ValueStats& st, std::string* reason);
+
 struct BakedImage {
     int width = 0, height = 0, channels = 0;
     std::vector<float> px;  // interleaved; +-FLT_MAX marks a texel that was +-Inf
+    // Or, when the baker converted while evaluating: interleaved half texels
+    // (bake/half_rows.h) and the statistics of the float values they came from.
+    // write_exr writes them as they are; the format must come out half for them.
+    std::unique_ptr<uint16_t[]> half;
+    ValueStats half_stats;
 };
 
 struct ExrWriteOptions {
@@ -29,7 +48,8 @@ struct ExrWriteReport {
 };
 
 // Decides the pixel format (see baker.h), replaces markers, and writes `path`
-// atomically. Throws BakeError with the path and OIIO's message on failure.
+// atomically. Throws BakeError with the path and OIIO's message on failure, and
+// std::logic_error for a half image whose statistics ask for float.
 ExrWriteReport write_exr(const std::string& path, BakedImage& img, const ExrWriteOptions& opt);
 
 // The format decision alone (for tests and the summary).

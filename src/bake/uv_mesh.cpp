@@ -141,6 +141,18 @@ void interpolate(const UvMesh& mesh, int32_t t, int udim, float u, float v, floa
         N[0] = 0, N[1] = 0, N[2] = 1;
 }
 
+void surface_derivatives(const UvMesh& mesh, int32_t t, float dPdu[3], float dPdv[3]) {
+    const float* uv = &mesh.uv[size_t(t) * 6];
+    const float du1 = uv[2] - uv[0], dv1 = uv[3] - uv[1], du2 = uv[4] - uv[0], dv2 = uv[5] - uv[1];
+    const float det = du1 * dv2 - du2 * dv1;
+    const float* p = &mesh.P[size_t(t) * 9];
+    for (int c = 0; c < 3; ++c) {
+        const float e1 = p[3 + c] - p[c], e2 = p[6 + c] - p[c];
+        dPdu[c] = det != 0 ? (e1 * dv2 - e2 * dv1) / det : 0.0f;
+        dPdv[c] = det != 0 ? (e2 * du1 - e1 * du2) / det : 0.0f;
+    }
+}
+
 void dilate(float* img, int width, int height, int channels, std::vector<uint8_t>& mask, int padding) {
     std::vector<uint8_t> next;
     std::vector<float> acc(static_cast<size_t>(channels), 0.0f);

@@ -33,6 +33,10 @@ Coverage rasterize(const UvMesh& mesh, int udim, int width, int height);
 // `udim`, by the affine map of the triangle (extrapolated slightly outside it).
 void interpolate(const UvMesh& mesh, int32_t t, int udim, float u, float v, float P[3], float N[3]);
 
+// dP/du and dP/dv of triangle t: the derivatives of its affine map from UV to
+// position (constant over the triangle); zero for a triangle degenerate in UV.
+void surface_derivatives(const UvMesh& mesh, int32_t t, float dPdu[3], float dPdv[3]);
+
 // Fills texels where mask == 0 that are within `padding` texels of a covered texel
 // with the mean of their covered 8-neighbours, ring by ring; updates the mask.
 void dilate(float* img, int width, int height, int channels, std::vector<uint8_t>& mask, int padding);

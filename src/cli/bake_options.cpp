@@ -30,9 +30,8 @@ void add_bake_options(CLI::App& app, BakeCliArgs& a, bool bake_required) {
     app.add_flag("--list", a.list, "List the bakeable closure arguments and exit");
 }
 
-int bake_for_cli(Material& m, const SourceManager& sm, const std::string& file, const BakeCliArgs& a,
-                 const char* command) {
-    bake::BakeOptions o;
+int make_bake_options(const Material& m, const SourceManager& sm, const std::string& file, const BakeCliArgs& a,
+                      const char* command, bake::BakeOptions& o) {
     if (!bake::compression_from_name(a.compression, o.compression)) {
         std::fprintf(stderr, "closure-lod %s: error: --compression must be zip, piz or none (got '%s')\n", command,
                      a.compression.c_str());
@@ -46,10 +45,6 @@ int bake_for_cli(Material& m, const SourceManager& sm, const std::string& file, 
     if ((a.res > 0) + (a.density > 0) + (a.screen > 0) > 1) {
         std::fprintf(stderr, "closure-lod %s: error: give one of --res, --texel-density, --screen-size\n", command);
         return kExitBadInput;
-    }
-    if (a.list) {
-        for (const std::string& n : bake::bakeable_arguments(m)) std::printf("%s\n", n.c_str());
-        return kExitOk;
     }
     if (!a.ocio.empty()) {
         try {
@@ -78,6 +73,17 @@ int bake_for_cli(Material& m, const SourceManager& sm, const std::string& file, 
         std::string dir = std::filesystem::path(file).parent_path().string();
         o.compile.texture_roots = {dir.empty() ? "." : dir, "."};
     }
+    return kExitOk;
+}
+
+int bake_for_cli(Material& m, const SourceManager& sm, const std::string& file, const BakeCliArgs& a,
+                 const char* command) {
+    bake::BakeOptions o;
+    if (int rc = make_bake_options(m, sm, file, a, command, o); rc != kExitOk) return rc;
+    if (a.list) {
+        for (const std::string& n : bake::bakeable_arguments(m)) std::printf("%s\n", n.c_str());
+        return kExitOk;
+    }
     try {
         const bake::BakeResult r = bake::bake_material(m, o, a.only);
         std::fputs(r.summary.report().c_str(), stderr);
@@ -89,6 +95,22 @@ int bake_for_cli(Material& m, const SourceManager& sm, const std::string& file, 
         return kExitFailure;
     }
     return kExitOk;
+}
+
+nlohmann::ordered_json bake_summary_json(const bake::BakeSummary& b) {
+    nlohmann::ordered_json j;
+    j["resolution"] = b.resolution;
+    j["resolution_reason"] = b.resolution_reason;
+    j["nonfinite"] = b.nonfinite;
+    j["textures"] = nlohmann::ordered_json::array();
+    for (const bake::BakedTexture& t : b.textures)
+        j["textures"].push_back({{"name", t.name}, {"path", t.path}, {"files", t.files}, {"width", t.width},
+                                 {"height", t.height}, {"channels", t.channels}, {"float", t.is_float},
+                                 {"variation", t.variation}});
+    j["constants"] = nlohmann::ordered_json::array();
+    for (const bake::FoldedConstant& c : b.constants) j["constants"].push_back(c.name);
+    j["kept"] = b.kept;
+    return j;
 }
 
 }  // namespace cl::cli

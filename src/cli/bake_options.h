@@ -1,10 +1,13 @@
 #pragma once
 // The baking options shared by `closure-lod bake` and `closure-lod simplify --bake`:
 // one set of flags, one translation to bake::BakeOptions, one way to run and report.
+#include <nlohmann/json.hpp>
+
 #include <string>
 #include <vector>
 
 #include "algebra/material.h"
+#include "bake/baker.h"
 #include "cli/command.h"
 #include "core/source_manager.h"
 
@@ -28,5 +31,15 @@ void add_bake_options(CLI::App& app, BakeCliArgs& a, bool bake_required);
 // errors as "file:line:col: error: ...". Returns an exit code (command.h).
 int bake_for_cli(Material& m, const SourceManager& sm, const std::string& file, const BakeCliArgs& a,
                  const char* command);
+
+// The translation bake_for_cli() does, on its own (for a caller that bakes later, as
+// `simplify --max-error` does after measuring): checks the options and fills `o`,
+// printing what is wrong. --list is not looked at. Returns an exit code.
+int make_bake_options(const Material& m, const SourceManager& sm, const std::string& file, const BakeCliArgs& a,
+                      const char* command, bake::BakeOptions& o);
+
+// The deterministic facts of a bake for a JSON report (no timings): resolution and
+// its reason, the textures written and the arguments folded to constants.
+nlohmann::ordered_json bake_summary_json(const bake::BakeSummary& b);
 
 }  // namespace cl::cli

@@ -2,6 +2,8 @@
 // normal form and write it as OSL (re-parseable) plus an optional JSON description.
 // With --bake DIR [--mesh M.obj] [--res N | --texel-density D | --screen-size PX]
 // [--spp K] the simplified closure's arguments are folded and baked to EXR first.
+// With --max-error E --scene S the level is chosen by measurement (simplify_max_error.h),
+// and --bake bakes that level at the scene's resolution.
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -45,12 +47,7 @@ std::string parse_overrides(const std::vector<std::string>& in, std::vector<std:
 }
 
 int run_simplify(const SimplifyArgs& a) {
-    // The chosen level is not baked yet: refuse the pair rather than drop --bake silently.
-    if (a.max_error.given() && (a.bake.given() || a.bake.list)) {
-        std::fprintf(stderr, "closure-lod simplify: --max-error cannot be combined with --bake yet\n");
-        return kExitBadInput;
-    }
-    if (a.max_error.given()) return run_simplify_max_error(a.file, a.out, a.json, a.max_error);
+    if (a.max_error.given()) return run_simplify_max_error(a.file, a.out, a.json, a.max_error, a.bake);
     if (a.file.empty() == a.expr.empty()) {
         std::fprintf(stderr, "closure-lod simplify: give exactly one of FILE or -e EXPR\n");
         return kExitBadInput;

@@ -11,7 +11,7 @@
 #include "emit/emit_osl.h"
 #include "frontend/frontend.h"
 #include "rewrite/lod_chain.h"
-#include "trade/level_choice.h"
+#include "trade/scene_level.h"
 
 namespace cl::cli {
 
@@ -33,15 +33,20 @@ void add_max_error_options(CLI::App& app, MaxErrorArgs& a) {
     app.add_option("--measure-threads", a.threads, "Render threads (default: all cores)");
 }
 
-int run_simplify_max_error(const std::string& file, const std::string& out, bool json, const MaxErrorArgs& a) {
+int run_simplify_max_error(const std::string& file, const std::string& out, bool json, const MaxErrorArgs& a,
+                           const BakeCliArgs& bake_args) {
     if (file.empty() || a.scene.empty()) {
         std::fprintf(stderr, "closure-lod simplify: error: --max-error needs a shader FILE and --scene S.json\n");
         return kExitBadInput;
     }
-    trade::ErrorMetric metric{};
-    trade::CostOrder order{};
-    trade::error_metric_from_name(a.metric, metric);  // both checked by CLI11
-    trade::cost_order_from_name(a.cost, order);
+    if (bake_args.list) {
+        std::fprintf(stderr, "closure-lod simplify: error: --list names a level's arguments; give --target, not --max-error\n");
+        return kExitBadInput;
+    }
+    trade::SceneLevelRequest req;
+    trade::error_metric_from_name(a.metric, req.metric);  // both checked by CLI11
+    trade::cost_order_from_name(a.cost, req.order);
+    req.max_error = a.max_error;
     SourceManager sm;
     Diagnostics diag(sm);
     rw::LodRuleSets rules;
@@ -49,8 +54,18 @@ int run_simplify_max_error(const std::string& file, const std::string& out, bool
         diag.print(stderr);
         return kExitBadInput;
     }
-    const std::vector<const rw::RuleSet*>& sets = rules.sets;
-    trade::TradeOptions opt;
+    // The shader and the bake options are checked before the (long) measuring renders.
+    FrontendOptions fo;
+    fo.include_dirs = default_include_dirs(file);
+    std::unique_ptr<Material> original = load_shader_file(file, sm, diag, fo);
+    if (!original) {
+        diag.print(stderr);
+        return kExitBadInput;
+    }
+    bake::BakeOptions bake_opt;
+    if (bake_args.given())
+        if (int rc = make_bake_options(*original, sm, file, bake_args, "simplify", bake_opt); rc != kExitOk) return rc;
+    trade::TradeOptions& opt = req.measure;
     opt.scene_path = a.scene;
     opt.spp = a.spp;
     opt.width = a.width;
@@ -58,29 +73,35 @@ int run_simplify_max_error(const std::string& file, const std::string& out, bool
     opt.threads = a.threads;
     opt.equal_time = false;  // the choice is at equal spp; equal time is trade's question
     opt.simplify_repeats = 5;
-    trade::MaterialTrade t = trade::measure_material(file, sets, opt);
+    trade::SceneLevel level = trade::choose_scene_level(file, std::move(original), rules.sets, req);
+    const trade::MaterialTrade& t = level.trade;
     if (!t.ok) {
         std::fprintf(stderr, "%s\n", t.error.c_str());
         return t.bad_input ? kExitBadInput : kExitFailure;
     }
-    trade::LevelChoice choice = trade::choose_level(t, a.max_error, metric, order);
+    const trade::LevelChoice& choice = level.choice;
     std::string table = trade::format_choice(t, choice);
     std::fputs(table.c_str(), stderr);
 
-    // The chosen level again, from the same source (measure_material keeps images, not materials).
-    std::unique_ptr<Material> m = load_shader_file(file, sm, diag);
-    if (!m) {
-        diag.print(stderr);
-        return kExitBadInput;
+    if (bake_args.given()) {
+        try {
+            trade::bake_scene_level(level, bake_opt, bake_args.only);
+        } catch (const bake::BakeError& e) {
+            std::fprintf(stderr, "%s\n", e.what());
+            return e.io() ? kExitFailure : kExitBadInput;
+        } catch (const std::runtime_error& e) {  // a texture that fails while baking
+            std::fprintf(stderr, "%s\n", e.what());
+            return kExitFailure;
+        }
+        std::fprintf(stderr, "bake of %s:\n%s", t.levels[choice.chosen].level.c_str(), level.bake->report().c_str());
     }
-    Material chosen = choice.chosen == 0 ? *m : rw::rewrite(*m, *sets[choice.chosen - 1], {}).material;
-    std::string osl = emit_osl(chosen);
+    std::string osl = emit_osl(*level.material);
 
     nlohmann::ordered_json j;
     j["source"] = file;
     j["scene"] = a.scene;
-    j["metric"] = trade::error_metric_name(metric);
-    j["cost_order"] = trade::cost_order_name(order);
+    j["metric"] = trade::error_metric_name(req.metric);
+    j["cost_order"] = trade::cost_order_name(req.order);
     j["max_error"] = a.max_error;
     j["screen_pixels"] = t.screen_pixels;
     j["chosen"] = t.levels[choice.chosen].level;
@@ -94,6 +115,11 @@ int run_simplify_max_error(const std::string& file, const std::string& out, bool
                                {"ns_per_sample", l.ns_per_sample}, {"speedup", l.speedup},
                                {"bake_status", l.bake.status}, {"bake_ms", l.bake.seconds * 1e3},
                                {"bake_resolution", l.bake.resolution}, {"texture_bytes", l.bake.texture_bytes}});
+    }
+    if (level.bake) {
+        j["bake"] = bake_summary_json(*level.bake);
+        j["bake"]["dir"] = bake_args.out_dir;
+        j["bake"]["seconds"] = level.bake->seconds;
     }
     if (out.empty()) {
         std::string text = json ? j.dump(2) + "\n" : osl;

@@ -20,6 +20,7 @@
 #include <stdexcept>
 
 #include "algebra/scalar_kernels.h"
+#include "eval/clones.h"
 #include "eval/program.h"
 
 namespace cl::eval {
@@ -180,19 +181,40 @@ struct Evaluator::Scratch {
 
 namespace {
 
+// The last texel test of a batch: texture ops that read the same input registers
+// (u, v: they do not change within a batch) from files of the same size, as in the
+// usual bake, reuse its answer.
+struct TexelMemo {
+    const float* s = nullptr;
+    const float* t = nullptr;
+    int width = 0, height = 0, x0 = 0, y = 0;
+    bool exact = false;
+};
+
 // The direct path of a texture op (texture.h): when every lane is a texel centre of
 // one row, the op's registers point at the resident texels instead of receiving a
 // copy. They are registers of their own (compile.cpp), so nothing writes through
 // them; when OIIO serves the batch instead, they point back at their scratch.
-bool texture_direct(const TextureOpDesc& td, DirectTexture& dt, const Instr& ins, size_t n, float** R, float* temps) {
+bool texture_direct(const TextureOpDesc& td, DirectTexture& dt, const Instr& ins, size_t n, float** R, float* temps,
+                    uint32_t input_base, TexelMemo& memo) {
     if (!dt.resolved) dt.planes = direct_planes(td), dt.resolved = true;
     const TextureCache::Planes& pl = dt.planes;
-    int x0 = 0, y = 0;
-    if (pl.channels == 0 || !TextureCache::texel_exact(R[ins.s[0]], R[ins.s[1]], n, pl.width, pl.height, x0, y)) {
+    bool exact = false;
+    if (pl.channels != 0) {
+        const float* s = R[ins.s[0]];
+        const float* t = R[ins.s[1]];
+        const bool inputs = ins.s[0] >= input_base && ins.s[1] >= input_base;
+        if (!inputs || memo.s != s || memo.t != t || memo.width != pl.width || memo.height != pl.height) {
+            memo = TexelMemo{inputs ? s : nullptr, inputs ? t : nullptr, pl.width, pl.height};
+            memo.exact = TextureCache::texel_exact(s, t, n, pl.width, pl.height, memo.x0, memo.y);
+        }
+        exact = memo.exact;
+    }
+    if (!exact) {
         for (int c = 0; c < td.channels; ++c) R[ins.d[c]] = temps + size_t(ins.d[c]) * kBatch;
         return false;
     }
-    const size_t off = size_t(y) * size_t(pl.width) + size_t(x0);
+    const size_t off = size_t(memo.y) * size_t(pl.width) + size_t(memo.x0);
     for (int c = 0; c < td.channels; ++c) {
         int src = td.opt.firstchannel + c;
         if (pl.channels == 1 && td.opt.firstchannel == 0) src = 0;  // grey replicated, as OIIO's gray_to_rgb
@@ -206,6 +228,162 @@ bool texture_direct(const TextureOpDesc& td, DirectTexture& dt, const Instr& ins
     }
     dt.lanes += n;
     return true;
+}
+
+// What one batch of the run needs besides the registers.
+struct BatchContext {
+    const Program::Impl& p;
+    std::span<float* const[3]> out;
+    size_t off;  // first lane of the batch in the caller's arrays
+    float* temps;
+    DirectTexture* direct;
+    size_t* per_root;
+    size_t nonfinite = 0;
+    std::string err;
+};
+
+// The instructions over one batch of n lanes. Cloned for AVX2 (clones.h): the loops
+// then run eight lanes per instruction, with the same values.
+CL_AVX2_CLONES void run_batch(BatchContext& ctx, float** Rm, size_t n) {
+    const Program::Impl& p = ctx.p;
+    float* const* R = Rm;
+    TexelMemo memo;
+    for (const Instr& ins : p.code) {
+        if (ins.op < kFnEnd) {
+            run_scalar(static_cast<Fn>(ins.op), ins.nargs, R, ins, n);
+            continue;
+        }
+        switch (static_cast<Opc>(ins.op)) {
+            case Opc::Copy: std::copy_n(R[ins.s[0]], n, R[ins.d[0]]); break;
+            case Opc::IDiv: map2(R[ins.d[0]], R[ins.s[0]], R[ins.s[1]], n, k::idiv); break;
+            case Opc::IMod: map2(R[ins.d[0]], R[ins.s[0]], R[ins.s[1]], n, k::imod); break;
+            case Opc::ToInt: map1(R[ins.d[0]], R[ins.s[0]], n, k::to_int); break;
+            case Opc::TriEq:
+            case Opc::TriNe: {
+                const bool want = static_cast<Opc>(ins.op) == Opc::TriEq;
+                for (size_t i = 0; i < n; ++i) {
+                    float e = k::all3(k::eq(R[ins.s[0]][i], R[ins.s[3]][i]), k::eq(R[ins.s[1]][i], R[ins.s[4]][i]),
+                                      k::eq(R[ins.s[2]][i], R[ins.s[5]][i]));
+                    R[ins.d[0]][i] = want ? e : k::not_(e);
+                }
+                break;
+            }
+            case Opc::Dot: {
+                Ptr d = R[ins.d[0]];
+                CPtr ax = R[ins.s[0]], ay = R[ins.s[1]], az = R[ins.s[2]];
+                CPtr bx = R[ins.s[3]], by = R[ins.s[4]], bz = R[ins.s[5]];
+                for (size_t i = 0; i < n; ++i) d[i] = ax[i] * bx[i] + ay[i] * by[i] + az[i] * bz[i];
+                break;
+            }
+            case Opc::Cross:
+                for (size_t i = 0; i < n; ++i)
+                    store3(R, ins.d, i, k::cross(load3(R, ins.s, i), load3(R, ins.s + 3, i)));
+                break;
+            case Opc::Length:
+                for (size_t i = 0; i < n; ++i) R[ins.d[0]][i] = k::length(load3(R, ins.s, i));
+                break;
+            case Opc::Distance:
+                for (size_t i = 0; i < n; ++i)
+                    R[ins.d[0]][i] = k::distance(load3(R, ins.s, i), load3(R, ins.s + 3, i));
+                break;
+            case Opc::Normalize:
+                for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::normalize(load3(R, ins.s, i)));
+                break;
+            case Opc::Faceforward:
+                for (size_t i = 0; i < n; ++i)
+                    store3(R, ins.d, i,
+                           k::faceforward(load3(R, ins.s, i), load3(R, ins.s + 3, i), load3(R, ins.s + 6, i)));
+                break;
+            case Opc::Reflect:
+                for (size_t i = 0; i < n; ++i)
+                    store3(R, ins.d, i, k::reflect(load3(R, ins.s, i), load3(R, ins.s + 3, i)));
+                break;
+            case Opc::Refract:
+                for (size_t i = 0; i < n; ++i)
+                    store3(R, ins.d, i, k::refract(load3(R, ins.s, i), load3(R, ins.s + 3, i), R[ins.s[6]][i]));
+                break;
+            case Opc::Rotate:
+                for (size_t i = 0; i < n; ++i)
+                    store3(R, ins.d, i,
+                           k::rotate(load3(R, ins.s, i), R[ins.s[3]][i], load3(R, ins.s + 6, i),
+                                     load3(R, ins.s + 9, i)));
+                break;
+            case Opc::Luminance:
+                for (size_t i = 0; i < n; ++i) R[ins.d[0]][i] = k::luminance(load3(R, ins.s, i));
+                break;
+            case Opc::Blackbody:
+                for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::blackbody(R[ins.s[0]][i]));
+                break;
+            case Opc::Wavelength:
+                for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::wavelength_color(R[ins.s[0]][i]));
+                break;
+            case Opc::Transformc: {
+                const ColorOp& co = p.color_ops[ins.aux];
+                auto from = static_cast<k::ColorModel>(co.from), to = static_cast<k::ColorModel>(co.to);
+                for (size_t i = 0; i < n; ++i)
+                    store3(R, ins.d, i, k::from_rgb(to, k::to_rgb(from, load3(R, ins.s, i))));
+                break;
+            }
+            case Opc::Backfacing:
+                for (size_t i = 0; i < n; ++i)
+                    R[ins.d[0]][i] = k::dot(load3(R, ins.s, i), load3(R, ins.s + 3, i)) > 0.0f ? 1.0f : 0.0f;
+                break;
+            case Opc::Noise: {
+                const NoiseOp& no = p.noise_ops[ins.aux];
+                const float* pt[4] = {R[ins.s[0]], R[ins.s[1]], R[ins.s[2]], R[ins.s[3]]};
+                const float* per[4] = {R[ins.s[4]], R[ins.s[5]], R[ins.s[6]], R[ins.s[7]]};
+                float* o[3] = {R[ins.d[0]], R[ins.d[1]], R[ins.d[2]]};
+                noise_batch(no.kind, no.dims, no.periodic, no.channels, n, pt, per, o);
+                break;
+            }
+            case Opc::Texture:
+            case Opc::Environment: {
+                const TextureOpDesc& td = p.texture_ops[ins.aux];
+                if (static_cast<Opc>(ins.op) == Opc::Texture &&
+                    texture_direct(td, ctx.direct[ins.aux], ins, n, Rm, ctx.temps, p.input_base(), memo))
+                    break;
+                float* o[3] = {R[ins.d[0]], R[ins.d[1]], R[ins.d[2]]};
+                bool ok;
+                if (static_cast<Opc>(ins.op) == Opc::Texture) {
+                    const float* dv[4] = {R[ins.s[4]], R[ins.s[5]], R[ins.s[6]], R[ins.s[7]]};
+                    ok = td.cache->lookup(td.id, td.opt, td.color.get(), n, R[ins.s[0]], R[ins.s[1]],
+                                          td.has_derivs ? dv : nullptr, td.channels, o, ctx.err);
+                } else {
+                    const float* dir[3] = {R[ins.s[0]], R[ins.s[1]], R[ins.s[2]]};
+                    ok = td.cache->environment(td.id, td.opt, td.color.get(), n, dir, td.channels, o, ctx.err);
+                }
+                if (!ok) throw std::runtime_error(p.texture_where[ins.aux] + ": error: " + ctx.err);
+                break;
+            }
+            case Opc::MulAdd:
+                map3(R[ins.d[0]], R[ins.s[0]], R[ins.s[1]], R[ins.s[2]], n,
+                     [](float a, float b, float c) { return k::add(k::mul(a, b), c); });
+                break;
+            case Opc::Store: {
+                const size_t root = ins.aux / 3, ch = ins.aux % 3;
+                Ptr d = ctx.out[root][ch] + ctx.off;
+                CPtr a = R[ins.s[0]];
+                size_t bad = 0;
+                // NaN -> 0, +-Inf -> +-FLT_MAX (the contract of evaluator.h), on the
+                // bits with integer selects so that the loop vectorises.
+                const uint32_t* ab = reinterpret_cast<const uint32_t*>(a);
+                uint32_t* db = reinterpret_cast<uint32_t*>(d);
+                uint32_t nbad = 0;
+                for (size_t i = 0; i < n; ++i) {
+                    uint32_t b = ab[i];
+                    uint32_t nonfinite = (b & 0x7f800000u) == 0x7f800000u;
+                    uint32_t nan = nonfinite & ((b & 0x007fffffu) != 0);
+                    uint32_t repl = nan ? 0u : ((b & 0x80000000u) | 0x7f7fffffu);
+                    db[i] = nonfinite ? repl : b;
+                    nbad += nonfinite;
+                }
+                bad = nbad;
+                ctx.nonfinite += bad;
+                ctx.per_root[root] += bad;
+                break;
+            }
+        }
+    }
 }
 
 }  // namespace
@@ -231,19 +409,16 @@ void Evaluator::run(const Program& prog, const Inputs& in, std::span<float* cons
     }
     std::fill(s.time.begin(), s.time.end(), in.time);
     if (per_root_.size() < p.root_channels.size()) per_root_.resize(p.root_channels.size(), 0);
-    float* const* R = s.R.data();
     float* zeros = s.zeros.data();
     float* ones = s.ones.data();
     // Inputs are read in place: the input registers point into the caller's arrays.
     auto bind = [&](uint32_t ch, const float* src, size_t off, float* fallback) {
         s.R[ibase + ch] = src ? const_cast<float*>(src) + off : fallback;
     };
-    std::string err;
     for (size_t off = 0; off < in.n; off += kBatch) {
         const size_t n = std::min(kBatch, in.n - off);
         bind(kInU, in.u, off, zeros);
         bind(kInV, in.v, off, zeros);
-        const bool has_n = in.N[0] || in.N[1] || in.N[2];
         for (int c = 0; c < 3; ++c) {
             bind(kInP0 + c, in.P[c], off, zeros);
             bind(kInN0 + c, in.N[c], off, c == 2 ? ones : zeros);
@@ -254,147 +429,13 @@ void Evaluator::run(const Program& prog, const Inputs& in, std::span<float* cons
             bind(kInDPdu0 + c, in.dPdu[c], off, zeros);
             bind(kInDPdv0 + c, in.dPdv[c], off, zeros);
         }
-        (void)has_n;
         s.R[ibase + kInTime] = s.time.data();
         s.R[ibase + kInZero] = zeros;
         s.R[ibase + kInOne] = ones;
 
-        for (const Instr& ins : p.code) {
-            if (ins.op < kFnEnd) {
-                run_scalar(static_cast<Fn>(ins.op), ins.nargs, R, ins, n);
-                continue;
-            }
-            switch (static_cast<Opc>(ins.op)) {
-                case Opc::Copy: std::copy_n(R[ins.s[0]], n, R[ins.d[0]]); break;
-                case Opc::IDiv: map2(R[ins.d[0]], R[ins.s[0]], R[ins.s[1]], n, k::idiv); break;
-                case Opc::IMod: map2(R[ins.d[0]], R[ins.s[0]], R[ins.s[1]], n, k::imod); break;
-                case Opc::ToInt: map1(R[ins.d[0]], R[ins.s[0]], n, k::to_int); break;
-                case Opc::TriEq:
-                case Opc::TriNe: {
-                    const bool want = static_cast<Opc>(ins.op) == Opc::TriEq;
-                    for (size_t i = 0; i < n; ++i) {
-                        float e = k::all3(k::eq(R[ins.s[0]][i], R[ins.s[3]][i]), k::eq(R[ins.s[1]][i], R[ins.s[4]][i]),
-                                          k::eq(R[ins.s[2]][i], R[ins.s[5]][i]));
-                        R[ins.d[0]][i] = want ? e : k::not_(e);
-                    }
-                    break;
-                }
-                case Opc::Dot: {
-                    Ptr d = R[ins.d[0]];
-                    CPtr ax = R[ins.s[0]], ay = R[ins.s[1]], az = R[ins.s[2]];
-                    CPtr bx = R[ins.s[3]], by = R[ins.s[4]], bz = R[ins.s[5]];
-                    for (size_t i = 0; i < n; ++i) d[i] = ax[i] * bx[i] + ay[i] * by[i] + az[i] * bz[i];
-                    break;
-                }
-                case Opc::Cross:
-                    for (size_t i = 0; i < n; ++i)
-                        store3(R, ins.d, i, k::cross(load3(R, ins.s, i), load3(R, ins.s + 3, i)));
-                    break;
-                case Opc::Length:
-                    for (size_t i = 0; i < n; ++i) R[ins.d[0]][i] = k::length(load3(R, ins.s, i));
-                    break;
-                case Opc::Distance:
-                    for (size_t i = 0; i < n; ++i)
-                        R[ins.d[0]][i] = k::distance(load3(R, ins.s, i), load3(R, ins.s + 3, i));
-                    break;
-                case Opc::Normalize:
-                    for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::normalize(load3(R, ins.s, i)));
-                    break;
-                case Opc::Faceforward:
-                    for (size_t i = 0; i < n; ++i)
-                        store3(R, ins.d, i,
-                               k::faceforward(load3(R, ins.s, i), load3(R, ins.s + 3, i), load3(R, ins.s + 6, i)));
-                    break;
-                case Opc::Reflect:
-                    for (size_t i = 0; i < n; ++i)
-                        store3(R, ins.d, i, k::reflect(load3(R, ins.s, i), load3(R, ins.s + 3, i)));
-                    break;
-                case Opc::Refract:
-                    for (size_t i = 0; i < n; ++i)
-                        store3(R, ins.d, i, k::refract(load3(R, ins.s, i), load3(R, ins.s + 3, i), R[ins.s[6]][i]));
-                    break;
-                case Opc::Rotate:
-                    for (size_t i = 0; i < n; ++i)
-                        store3(R, ins.d, i,
-                               k::rotate(load3(R, ins.s, i), R[ins.s[3]][i], load3(R, ins.s + 6, i),
-                                         load3(R, ins.s + 9, i)));
-                    break;
-                case Opc::Luminance:
-                    for (size_t i = 0; i < n; ++i) R[ins.d[0]][i] = k::luminance(load3(R, ins.s, i));
-                    break;
-                case Opc::Blackbody:
-                    for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::blackbody(R[ins.s[0]][i]));
-                    break;
-                case Opc::Wavelength:
-                    for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::wavelength_color(R[ins.s[0]][i]));
-                    break;
-                case Opc::Transformc: {
-                    const ColorOp& co = p.color_ops[ins.aux];
-                    auto from = static_cast<k::ColorModel>(co.from), to = static_cast<k::ColorModel>(co.to);
-                    for (size_t i = 0; i < n; ++i)
-                        store3(R, ins.d, i, k::from_rgb(to, k::to_rgb(from, load3(R, ins.s, i))));
-                    break;
-                }
-                case Opc::Backfacing:
-                    for (size_t i = 0; i < n; ++i)
-                        R[ins.d[0]][i] = k::dot(load3(R, ins.s, i), load3(R, ins.s + 3, i)) > 0.0f ? 1.0f : 0.0f;
-                    break;
-                case Opc::Noise: {
-                    const NoiseOp& no = p.noise_ops[ins.aux];
-                    const float* pt[4] = {R[ins.s[0]], R[ins.s[1]], R[ins.s[2]], R[ins.s[3]]};
-                    const float* per[4] = {R[ins.s[4]], R[ins.s[5]], R[ins.s[6]], R[ins.s[7]]};
-                    float* o[3] = {R[ins.d[0]], R[ins.d[1]], R[ins.d[2]]};
-                    noise_batch(no.kind, no.dims, no.periodic, no.channels, n, pt, per, o);
-                    break;
-                }
-                case Opc::Texture:
-                case Opc::Environment: {
-                    const TextureOpDesc& td = p.texture_ops[ins.aux];
-                    if (static_cast<Opc>(ins.op) == Opc::Texture &&
-                        texture_direct(td, s.direct[ins.aux], ins, n, s.R.data(), s.temps.data()))
-                        break;
-                    float* o[3] = {R[ins.d[0]], R[ins.d[1]], R[ins.d[2]]};
-                    bool ok;
-                    if (static_cast<Opc>(ins.op) == Opc::Texture) {
-                        const float* dv[4] = {R[ins.s[4]], R[ins.s[5]], R[ins.s[6]], R[ins.s[7]]};
-                        ok = td.cache->lookup(td.id, td.opt, td.color.get(), n, R[ins.s[0]], R[ins.s[1]],
-                                              td.has_derivs ? dv : nullptr, td.channels, o, err);
-                    } else {
-                        const float* dir[3] = {R[ins.s[0]], R[ins.s[1]], R[ins.s[2]]};
-                        ok = td.cache->environment(td.id, td.opt, td.color.get(), n, dir, td.channels, o, err);
-                    }
-                    if (!ok) throw std::runtime_error(p.texture_where[ins.aux] + ": error: " + err);
-                    break;
-                }
-                case Opc::MulAdd:
-                    map3(R[ins.d[0]], R[ins.s[0]], R[ins.s[1]], R[ins.s[2]], n,
-                         [](float a, float b, float c) { return k::add(k::mul(a, b), c); });
-                    break;
-                case Opc::Store: {
-                    const size_t root = ins.aux / 3, ch = ins.aux % 3;
-                    Ptr d = out[root][ch] + off;
-                    CPtr a = R[ins.s[0]];
-                    size_t bad = 0;
-                    // NaN -> 0, +-Inf -> +-FLT_MAX (the contract of evaluator.h), on the
-                    // bits with integer selects so that the loop vectorises.
-                    const uint32_t* ab = reinterpret_cast<const uint32_t*>(a);
-                    uint32_t* db = reinterpret_cast<uint32_t*>(d);
-                    uint32_t nbad = 0;
-                    for (size_t i = 0; i < n; ++i) {
-                        uint32_t b = ab[i];
-                        uint32_t nonfinite = (b & 0x7f800000u) == 0x7f800000u;
-                        uint32_t nan = nonfinite & ((b & 0x007fffffu) != 0);
-                        uint32_t repl = nan ? 0u : ((b & 0x80000000u) | 0x7f7fffffu);
-                        db[i] = nonfinite ? repl : b;
-                        nbad += nonfinite;
-                    }
-                    bad = nbad;
-                    nonfinite_ += bad;
-                    per_root_[root] += bad;
-                    break;
-                }
-            }
-        }
+        BatchContext ctx{p, out, off, s.temps.data(), s.direct.data(), per_root_.data(), 0, {}};
+        run_batch(ctx, s.R.data(), n);
+        nonfinite_ += ctx.nonfinite;
     }
     for (size_t i = 0; i < s.direct.size(); ++i)
         if (s.direct[i].lanes) p.texture_ops[i].cache->add_direct(s.direct[i].lanes), s.direct[i].lanes = 0;

@@ -5,6 +5,8 @@
 #pragma GCC optimize("no-trapping-math")
 #include "eval/noise.h"
 
+#include "eval/clones.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -307,6 +309,30 @@ float cell(int dims, const float* p, const float* per, bool periodic, uint32_t s
     return bits_to_01(h);
 }
 
+// Cell noise for one dimension count (the lane loops below inline it).
+template <int D>
+[[gnu::always_inline]] inline float cell_d(const float* p, uint32_t s) {
+    const int c0 = ifloor(p[0]);
+    if constexpr (D == 1) return bits_to_01(hash1(uint32_t(c0), s));
+    const int c1 = ifloor(p[1]);
+    if constexpr (D == 2) return bits_to_01(hash2(uint32_t(c0), uint32_t(c1), s));
+    const int c2 = ifloor(p[D > 2 ? 2 : 1]);
+    return bits_to_01(hash3(uint32_t(c0), uint32_t(c1), uint32_t(c2), s));
+}
+
+// Non-periodic cell noise over lanes, branch-free like perlin_lanes; the same values
+// as cell() (the same floor and hash of the same integers).
+template <int D>
+void cell_lanes(size_t n, const float* const p[4], uint32_t seed, float* __restrict out) {
+    const float* __restrict p0 = p[0];
+    const float* __restrict p1 = p[D > 1 ? 1 : 0];
+    const float* __restrict p2 = p[D > 2 ? 2 : 0];
+    for (size_t i = 0; i < n; ++i) {
+        const float q[3] = {p0[i], p1[i], p2[i]};
+        out[i] = cell_d<D>(q, seed);
+    }
+}
+
 float hashf(int dims, const float* p, uint32_t s) {
     uint32_t b[4] = {0, 0, 0, 0};
     for (int d = 0; d < dims; ++d) b[d] = fbits(p[d] == 0.0f ? 0.0f : p[d]);  // -0 hashes like +0
@@ -360,9 +386,21 @@ float noise1(NoiseKind k, int dims, const float* p, const float* period, bool pe
     return 0.0f;
 }
 
-void noise_batch(NoiseKind k, int dims, bool periodic, int channels, size_t n, const float* const p[4],
-                 const float* const period[4], float* const out[3]) {
+// Cloned for AVX2 (clones.h): the lane loops' integer hashing then runs eight lanes
+// per instruction, with the same values.
+CL_AVX2_CLONES void noise_batch(
+    NoiseKind k, int dims, bool periodic, int channels, size_t n, const float* const p[4], const float* const period[4],
+    float* const out[3]) {
     dims = std::clamp(dims, 1, 4);
+    if (k == NoiseKind::Cell && !periodic && dims <= 3) {
+        for (int c = 0; c < channels; ++c) {
+            const uint32_t seed = static_cast<uint32_t>(c);
+            if (dims == 1) cell_lanes<1>(n, p, seed, out[c]);
+            else if (dims == 2) cell_lanes<2>(n, p, seed, out[c]);
+            else cell_lanes<3>(n, p, seed, out[c]);
+        }
+        return;
+    }
     if ((k == NoiseKind::Perlin || k == NoiseKind::UPerlin) && !periodic && dims <= 3) {
         const bool u = k == NoiseKind::UPerlin;
         for (int c = 0; c < channels; ++c) {

@@ -127,7 +127,10 @@ struct TextureCache::Impl {
         OIIO::TextureSystem::TextureHandle* handle = nullptr;
         std::mutex mu;
         bool resident_tried = false;
-        std::vector<float> raw;  // level-0 texels as stored, one plane per channel
+        // Level-0 texels as stored, one plane per channel; allocated without zeroing
+        // (the decode writes every texel), so that no pass over it precedes the decode.
+        std::unique_ptr<float[]> raw;
+        size_t raw_size = 0;
         std::map<const ColorTransform*, std::vector<float>> converted;  // planes converted by cc
     };
     std::shared_ptr<const ColorConfig> color;
@@ -153,7 +156,8 @@ struct TextureCache::Impl {
                 auto in = OIIO::ImageInput::open(e.info.path);
                 const int w = e.info.width, h = e.info.height;
                 const int band_rows = in && in->spec().tile_width == 0 ? 128 : h;
-                std::vector<float> band(size_t(w) * size_t(band_rows) * size_t(nc)), planes(npix * size_t(nc));
+                std::vector<float> band(size_t(w) * size_t(band_rows) * size_t(nc));
+                std::unique_ptr<float[]> planes(new float[npix * size_t(nc)]);
                 bool ok = in != nullptr;
                 for (int y0 = 0; ok && y0 < h; y0 += band_rows) {
                     const int y1 = std::min(h, y0 + band_rows);
@@ -161,21 +165,21 @@ struct TextureCache::Impl {
                                         : in->read_scanlines(0, 0, y0, y1, 0, 0, nc, OIIO::TypeDesc::FLOAT, band.data());
                     const size_t m = size_t(y1 - y0) * size_t(w), first = size_t(y0) * size_t(w);
                     for (int c = 0; ok && c < nc; ++c) {
-                        float* __restrict dst = planes.data() + size_t(c) * npix + first;
+                        float* __restrict dst = planes.get() + size_t(c) * npix + first;
                         const float* __restrict src = band.data() + c;
                         for (size_t i = 0; i < m; ++i) dst[i] = src[i * size_t(nc)];
                     }
                 }
-                if (ok) e.raw.swap(planes);
+                if (ok) e.raw = std::move(planes), e.raw_size = npix * size_t(nc);
                 if (in) in->close();
             }
         }
-        if (e.raw.empty()) return nullptr;
-        if (!cc || nc < 3) return e.raw.data();
+        if (!e.raw) return nullptr;
+        if (!cc || nc < 3) return e.raw.get();
         auto it = e.converted.find(cc);
         if (it == e.converted.end()) {
             // ColorTransform works on interleaved pixels: convert in chunks.
-            std::vector<float> planes(e.raw.size());
+            std::vector<float> planes(e.raw_size);
             constexpr size_t kChunk = 4096;
             std::vector<float> tmp(kChunk * 3);
             for (size_t i0 = 0; i0 < npix; i0 += kChunk) {
@@ -186,7 +190,7 @@ struct TextureCache::Impl {
                 for (size_t i = 0; i < m; ++i)
                     for (int c = 0; c < 3; ++c) planes[size_t(c) * npix + i0 + i] = tmp[i * 3 + c];
             }
-            std::copy(e.raw.begin() + std::ptrdiff_t(3 * npix), e.raw.end(), planes.begin() + std::ptrdiff_t(3 * npix));
+            std::copy(e.raw.get() + 3 * npix, e.raw.get() + e.raw_size, planes.begin() + std::ptrdiff_t(3 * npix));
             it = e.converted.emplace(cc, std::move(planes)).first;
         }
         return it->second.data();

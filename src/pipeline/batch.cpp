@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -35,11 +36,28 @@ bool up_to_date(const BatchOptions& opt, const BatchItem& item, nlohmann::json& 
     if (previous.value("input", "") != item.path) return false;
     const auto& deps = previous.find("deps");
     if (deps == previous.end() || !deps->is_array() || deps->empty()) return false;
-    for (const auto& d : *deps) {
-        auto h = hash_file(d.value("path", ""));
-        if (!h || hex64(*h) != d.value("hash", "")) return false;
+    // The outputs too: a deleted or overwritten output is made again.
+    for (const char* list : {"deps", "outputs"}) {
+        const auto& files = previous.find(list);
+        if (files == previous.end()) continue;
+        if (!files->is_array()) return false;
+        for (const auto& d : *files) {
+            if (!d.is_object()) return false;
+            auto h = hash_file(d.value("path", ""));
+            if (!h || hex64(*h) != d.value("hash", "")) return false;
+        }
     }
     return true;
+}
+
+// [{path, hash}] of the files, in the order given ("missing" for a file not there).
+nlohmann::json hashed_files(const std::vector<std::string>& paths) {
+    nlohmann::json files = nlohmann::json::array();
+    for (const std::string& p : paths) {
+        auto h = hash_file(p);
+        files.push_back({{"path", p}, {"hash", h ? hex64(*h) : std::string("missing")}});
+    }
+    return files;
 }
 
 }  // namespace
@@ -78,15 +96,11 @@ BatchSummary run_batch(const std::vector<BatchItem>& items, const BatchOptions& 
         r["status"] = out.ok ? "ok" : "failed";
         if (!out.ok) r["error"] = out.error;
         r["fingerprint"] = opt.fingerprint;
-        nlohmann::json deps = nlohmann::json::array();
         std::vector<std::string> dep_paths = out.deps;
         if (std::find(dep_paths.begin(), dep_paths.end(), item.path) == dep_paths.end())
             dep_paths.insert(dep_paths.begin(), item.path);
-        for (const std::string& d : dep_paths) {
-            auto h = hash_file(d);
-            deps.push_back({{"path", d}, {"hash", h ? hex64(*h) : std::string("missing")}});
-        }
-        r["deps"] = deps;
+        r["deps"] = hashed_files(dep_paths);
+        if (out.ok) r["outputs"] = hashed_files(out.outputs);
         std::string err = write_file_atomic(report_path(opt, item), r.dump(1) + "\n");
         if (!err.empty() && out.ok) {
             r["status"] = "failed";

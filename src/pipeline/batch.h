@@ -15,6 +15,7 @@ struct MaterialOutcome {
     std::string error;               // "file:line:col: error: ..." text when !ok
     nlohmann::json report;           // deterministic facts only (no timings)
     std::vector<std::string> deps;   // every file read (the input, its includes, textures)
+    std::vector<std::string> outputs;  // every file written (OSL, baked textures)
     double seconds = 0;              // wall time, kept out of the report
 };
 
@@ -40,8 +41,8 @@ struct BatchSummary {
 // OUT/summary.json, both atomically and in input order, so the bytes do not depend on
 // the thread count; timings go to OUT/timings.json. A failing material is recorded
 // and the others go on. With incremental on, a material whose previous report has the
-// same fingerprint and whose dependencies still have the recorded content hashes is
-// skipped.
+// same fingerprint, whose dependencies still have the recorded content hashes and
+// whose outputs are still there with the hashes they were written with is skipped.
 BatchSummary run_batch(const std::vector<BatchItem>& items, const BatchOptions& opt, const ProcessFn& process);
 
 }  // namespace cl::pipeline

@@ -1,7 +1,11 @@
 #pragma once
 // Piecewise-constant 1D and 2D distributions, for sampling environment maps and
-// the triangles of area lights.
+// the triangles of area lights. Sampling inverts the CDF by binary search, started
+// from a guide table (Chen and Asau 1974): guide_[k] is the entry that u = k/n falls
+// in, so the search covers only the entries between two guide points. The result is
+// exactly that of a search over the whole CDF.
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace cl::render {
@@ -20,6 +24,7 @@ public:
 private:
     std::vector<float> pdf_;   // probability of each entry
     std::vector<double> cdf_;  // size() + 1 entries, cdf_[0] = 0, cdf_.back() = 1
+    std::vector<uint32_t> guide_;  // size() + 1 entries: the entry of u = k / size()
     double total_ = 0;
 };
 

@@ -40,23 +40,47 @@ Environment Environment::latlong(ImageRgb map, float scale) {
     return e;
 }
 
-Rgb Environment::eval(Vec3 d) const {
-    if (kind_ == Kind::None) return Rgb(0.0f);
-    if (kind_ == Kind::Constant) return constant_;
+Rgb Environment::lookup(float u, float v) const {
     const int w = map_.width, h = map_.height;
-    float u = std::atan2(d.x, -d.z) * (1.0f / kTwoPi);
-    u -= std::floor(u);
-    float v = std::acos(std::min(1.0f, std::max(-1.0f, d.y))) * kInvPi;
     float xc = u * w - 0.5f, yc = v * (h - 1);
     float fi = std::floor(xc);
     int i0 = int(fi);
     float fx = xc - fi;
     int j0 = std::min(int(std::floor(yc)), h - 2);
     float fy = yc - float(j0);
-    int i0w = ((i0 % w) + w) % w, i1w = (i0w + 1) % w;
+    // u in [0, 1] puts i0 in [-1, w - 1]: the modulo only off that range.
+    int i0w = i0 == -1 ? w - 1 : (i0 >= 0 && i0 < w ? i0 : ((i0 % w) + w) % w);
+    int i1w = i0w + 1 == w ? 0 : i0w + 1;
     Rgb top = map_.at(i0w, j0) * (1 - fx) + map_.at(i1w, j0) * fx;
     Rgb bottom = map_.at(i0w, j0 + 1) * (1 - fx) + map_.at(i1w, j0 + 1) * fx;
     return vmax((top * (1 - fy) + bottom * fy) * scale_, 0.0f);
+}
+
+Rgb Environment::eval(Vec3 d) const {
+    if (kind_ == Kind::None) return Rgb(0.0f);
+    if (kind_ == Kind::Constant) return constant_;
+    float u = std::atan2(d.x, -d.z) * (1.0f / kTwoPi);
+    u -= std::floor(u);
+    float v = std::acos(std::min(1.0f, std::max(-1.0f, d.y))) * kInvPi;
+    return lookup(u, v);
+}
+
+Rgb Environment::eval(Vec3 d, float* pdf) const {
+    *pdf = 0;
+    if (kind_ == Kind::None) return Rgb(0.0f);
+    if (kind_ == Kind::Constant) {
+        *pdf = 0.25f * kInvPi;
+        return constant_;
+    }
+    // The same expressions as eval(d) and pdf(d), each computed once.
+    float ua = std::atan2(d.x, -d.z) * (1.0f / kTwoPi);
+    float cy = std::min(1.0f, std::max(-1.0f, d.y));
+    float v = std::acos(cy) * kInvPi;
+    float x = ua - 0.5f / float(map_.width);
+    x -= std::floor(x);
+    float st = safe_sqrt(1.0f - cy * cy);
+    if (st > 1e-7f) *pdf = dist_.density(x, v) / (2.0f * kPi * kPi * st);
+    return lookup(ua - std::floor(ua), v);
 }
 
 Rgb Environment::sample(float u1, float u2, Vec3* d, float* pdf) const {

@@ -26,8 +26,12 @@ public:
     // Draws a direction; returns its radiance, sets the solid-angle pdf (0 = failed).
     Rgb sample(float u1, float u2, Vec3* d, float* pdf) const;
     float pdf(Vec3 d) const;
+    // eval(d) and pdf(d) together, sharing the direction's mapping (a path that escapes).
+    Rgb eval(Vec3 d, float* pdf) const;
 
 private:
+    // The map's bilinear radiance at u in [0, 1] (columns) and v in [0, 1] (rows).
+    Rgb lookup(float u, float v) const;
     enum class Kind { None, Constant, LatLong } kind_ = Kind::None;
     Rgb constant_;
     ImageRgb map_;

@@ -68,9 +68,13 @@ Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 orig
         ++ctx.rays;
         if (!world.intersect(origin, dir, kInf, hit)) {
             if (env.present()) {
-                Rgb le = env.eval(dir);
-                float w = prev_delta ? 1.0f : power_heuristic(prev_pdf, select_prob * env.pdf(dir));
-                L += beta * le * w;
+                if (prev_delta) {
+                    L += beta * env.eval(dir);
+                } else {
+                    float pdf_env;
+                    Rgb le = env.eval(dir, &pdf_env);
+                    L += beta * le * power_heuristic(prev_pdf, select_prob * pdf_env);
+                }
             }
             break;
         }

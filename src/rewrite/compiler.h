@@ -112,4 +112,8 @@ private:
 // pattern covers it (rule_tables.cpp).
 void build_tables(RuleSet& rs);
 
+// Folds constant sub-templates, merges equal template nodes and sets every live node's
+// memo class (template_optimise.cpp). The rewrite's results do not change.
+void optimise_templates(RuleSet& rs);
+
 }  // namespace cl::rw::detail

@@ -12,21 +12,25 @@ namespace cl::rw {
 namespace {
 
 constexpr uint16_t kNoState = 0xffff;
+constexpr uint16_t kReached = 0xfffe;  // found by the reachability walk, not yet visited
 constexpr size_t kMaxSlots = 64;
 
 // Per-thread scratch reused across materials: after warm-up a rewrite allocates only
 // what the arena itself grows by. Nothing in it survives from one rewrite to the next
-// but capacity: run() resets every table.
+// but capacity: run() resets the entries the previous pass set, and the memo's stamps
+// expire by themselves.
 struct Scratch {
-    std::vector<uint16_t> state;   // per input term id
-    std::vector<uint32_t> fbeg;    // per input term id: offset into fields
+    std::vector<uint16_t> state;   // per term id: kNoState outside a pass's closure terms
+    std::vector<uint32_t> fbeg;    // per term id: offset into fields
+    std::vector<TermId> order;     // the closure terms of the pass, in increasing id order
+    std::vector<TermId> stack;
     // Field values of every state computed so far. Values, not terms: a constant
     // field is interned only if the realisation or a non-constant operation needs it.
     std::vector<Val> fields;
-    std::vector<uint8_t> reach;    // closure terms reachable from the roots
     std::vector<Val> slots;        // the bindings of the rule being tried
     std::vector<TermId> consts;
     std::vector<double> option_values;
+    TemplateMemo memo;
 };
 
 // A value as a slot or field keeps it: the arena does not tell -0 from +0, so
@@ -51,7 +55,7 @@ public:
           rs_(rs),
           opt_(opt),
           s_(prepare(s, rs, opt)),
-          ev_(m, rs, s.consts.data(), s.option_values.data()),
+          ev_(m, rs, s.consts.data(), s.option_values.data(), s.memo),
           slots_(s_.slots.data()) {
         ev_.set_slots(slots_);
     }
@@ -66,30 +70,44 @@ public:
             if (o < 0) throw std::invalid_argument(check_option_overrides(rs, opt.overrides));
             s.option_values[o] = value;
         }
+        s.memo.begin_pass(rs.tnodes.size());
         return s;
     }
 
-    // Computes the state of every closure term reachable from `roots`.
+    // Computes the state of every closure term reachable from `roots`. Only closure
+    // terms are walked: the function graph below them is read by the rules as needed.
     void run(std::span<const TermId> roots) {
-        size_t n = m_.size();
-        s_.state.assign(n, kNoState);
-        s_.fbeg.resize(n);
-        s_.reach.assign(n, 0);
-        s_.fields.clear();
-        for (TermId r : roots)
-            if (r != kNoTerm && r < n) s_.reach[r] = 1;
-        // Reachability, top-down over decreasing ids (parents have larger ids).
-        for (size_t id = n; id-- > 0;) {
-            if (!s_.reach[id]) continue;
-            const Term& t = m_.term(TermId(id));
-            if (t.op == Op::Closure || !t.is_closure()) continue;
-            for (TermId k : m_.kids(TermId(id)))
-                if (m_.term(k).is_closure()) s_.reach[k] = 1;
+        n_ = m_.size();
+        for (TermId id : s_.order) s_.state[id] = kNoState;
+        if (s_.state.size() < n_) {
+            s_.state.resize(n_, kNoState);
+            s_.fbeg.resize(n_);
         }
-        // The bottom-up pass: children always precede parents.
-        for (size_t id = 0; id < n; ++id)
-            if (s_.reach[id] && m_.term(TermId(id)).is_closure()) visit(TermId(id));
+        s_.order.clear();
+        s_.stack.clear();
+        s_.fields.clear();
+        auto reach = [&](TermId id) {
+            if (s_.state[id] != kNoState || !m_.term(id).is_closure()) return;
+            s_.state[id] = kReached;
+            s_.stack.push_back(id);
+        };
+        for (TermId r : roots)
+            if (r != kNoTerm && r < n_) reach(r);
+        while (!s_.stack.empty()) {
+            TermId id = s_.stack.back();
+            s_.stack.pop_back();
+            s_.order.push_back(id);
+            // A closure's arguments are values; Sum, Scale and Layer hold closures.
+            if (m_.term(id).op == Op::Closure) continue;
+            for (TermId k : m_.kids(id)) reach(k);
+        }
+        // Bottom-up in id order: children always have smaller ids than their parents.
+        std::sort(s_.order.begin(), s_.order.end());
+        for (TermId id : s_.order) visit(id);
     }
+
+    // Whether the pass gave `id` a normal form.
+    bool has_form(TermId id) const { return id < n_ && s_.state[id] < kReached; }
 
     Operand operand(TermId id) const { return {s_.state[id], s_.fbeg[id]}; }
 
@@ -101,6 +119,7 @@ public:
         const NormalForm& nf = rs_.states[o.state];
         // The realisation's slot i is field i: the fields are its slots as they lie.
         ev_.set_slots(s_.fields.data() + o.fbeg);
+        s_.memo.begin_application();
         TermId r = ev_.eval(nf.realise_tmpl);
         ev_.set_slots(slots_);
         return r;
@@ -179,6 +198,7 @@ private:
     }
 
     bool try_rule(const Rule& r, bool swapped, TermId node, const Operand* kids, TermId weight, Operand& out) {
+        s_.memo.begin_application();
         for (const Binding& b : r.binds) {
             Val v;
             switch (b.kind) {
@@ -221,6 +241,7 @@ private:
     Scratch& s_;
     TemplateEval ev_;
     Val* slots_;
+    size_t n_ = 0;  // the input's term count
 };
 
 Scratch& thread_scratch() {
@@ -266,7 +287,7 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
             if (out.value == old_root) out.value = m.root;
     }
     for (ShaderOutput& out : m.outputs)
-        if (out.value != kNoTerm && out.value < s.state.size() && s.state[out.value] != kNoState)
+        if (out.value != kNoTerm && pass.has_form(out.value))
             out.value = pass.realise(out.value);
     for (const std::string& a : pass.approximated)
         m.notes.push_back("approximated: opaque closure '" + a + "' by target '" + rs.target + "'");
@@ -285,7 +306,9 @@ TermId build_template(Material& m, const RuleSet& rs, uint32_t tmpl) {
     std::vector<TermId> consts(rs.consts.size(), kNoTerm);
     std::vector<double> values;
     for (const Option& o : rs.options) values.push_back(o.value);
-    TemplateEval ev(m, rs, consts.data(), values.data());
+    TemplateMemo memo;
+    memo.begin_pass(rs.tnodes.size());
+    TemplateEval ev(m, rs, consts.data(), values.data(), memo);
     return ev.eval(tmpl);
 }
 

@@ -1,9 +1,11 @@
 #pragma once
-// The table-driven bottom-up rewriter: one forward pass over the term ids of a
-// material (children before parents), memoised on term id, so a shared sub-term is
-// rewritten once and the time is linear in the DAG size. Each closure node gets the
-// state and field terms of a normal form from the RuleSet tables; the root's normal
-// form is then realised as catalog closures in the same arena.
+// The table-driven bottom-up rewriter: one pass over the closure terms reachable from
+// the material's closure outputs, in increasing id order (children before parents),
+// memoised on term id, so a shared sub-term is rewritten once and the time is linear
+// in the size of the closure DAG (the function graph is only read where rules bind
+// closure arguments). Each closure node gets the state and field values of a normal
+// form from the RuleSet tables; the root's normal form is then realised as catalog
+// closures in the same arena.
 #include <string>
 #include <utility>
 #include <vector>

@@ -22,7 +22,7 @@ int RuleSet::option_index(std::string_view name) const {
     return -1;
 }
 
-bool compile_rules(const ast::File& f, RuleSet& rs, Diagnostics& diag) {
+bool compile_rules(const ast::File& f, RuleSet& rs, Diagnostics& diag, bool optimise) {
     size_t errors = diag.error_count();
     if (f.target.empty()) diag.error({rs.target_loc.file, 1, 1}, "the rule file declares no target (add 'target NAME;')");
     rs.target = f.target;
@@ -49,6 +49,7 @@ bool compile_rules(const ast::File& f, RuleSet& rs, Diagnostics& diag) {
         if (!c.function_used(fn.name)) diag.warning(fn.loc, "function '{}' is never used", fn.name);
     if (rs.rules.size() > 65535) diag.error(f.target_loc, "more than 65535 rules");
     if (diag.error_count() != errors) return false;
+    if (optimise) detail::optimise_templates(rs);
     detail::build_tables(rs);
     return true;
 }

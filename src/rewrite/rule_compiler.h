@@ -7,8 +7,10 @@
 namespace cl::rw {
 
 // Compiles the declarations of `f` into `rs` (states, options, rules, templates,
-// tables). Reports every error; returns false if there were any.
-bool compile_rules(const ast::File& f, RuleSet& rs, Diagnostics& diag);
+// tables). Reports every error; returns false if there were any. `optimise` false
+// keeps the templates as written (no folding, sharing or memo): the reference that
+// tests compare the optimised rewrite with.
+bool compile_rules(const ast::File& f, RuleSet& rs, Diagnostics& diag, bool optimise = true);
 
 // Runs the load-time proofs over a compiled set: totality of every reachable table
 // cell, no shadowed rules, reachable states. Returns false on any error.

@@ -44,12 +44,22 @@ enum class TOp : uint8_t {
     Null,       // the null closure
 };
 
+// How the evaluator keeps a node's value (set by optimise_templates, template_optimise.cpp):
+// a node without slots below it is the same for the whole rewrite of a material; a
+// node with several parents is the same within one rule application.
+enum class TMemo : uint8_t {
+    None,         // evaluated at each use (cheap, or used once)
+    Application,  // kept for one rule application (or one realisation)
+    Pass,         // kept for the whole rewrite of one material
+};
+
 struct TNode {
     TOp op = TOp::Const;
     Type type = Type::Float;
     uint16_t nkids = 0;
     uint32_t kids = 0;  // index into RuleSet::tkids
     int32_t a = 0;
+    TMemo memo = TMemo::None;
 };
 
 struct ConstValue {

@@ -1,9 +1,12 @@
 #include "rewrite/template_eval.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <new>
 #include <type_traits>
+
+#include "algebra/scalar_kernels.h"
 
 namespace cl::rw {
 
@@ -22,15 +25,6 @@ Val const_val(Type t, const float f[3]) {
     r.c.type = t;
     std::copy(f, f + 3, r.c.v);
     r.c = normalised(r.c);
-    return r;
-}
-
-// The constant a folder produced, typed as the template node says.
-Val folded(FoldValue out, Type t) {
-    out.type = t;
-    Val r;
-    r.is_const = true;
-    r.c = normalised(out);
     return r;
 }
 
@@ -54,6 +48,35 @@ private:
 
 constexpr size_t kMaxFoldArgs = 8;
 
+// The foldable built-ins that fold_builtin folds lane by lane through k::scalar (the
+// default case of fold.cpp's fold_value). Most rule arithmetic is one of these, and
+// folding them here skips the generic dispatch; test_template_fold checks that the
+// results are fold_builtin's, bit for bit.
+bool lanewise(Fn fn) {
+    switch (fn) {
+        case Fn::Neg: case Fn::Sqrt: case Fn::Add: case Fn::Sub: case Fn::Mul: case Fn::Div:
+        case Fn::Min: case Fn::Max: case Fn::Pow: case Fn::Clamp: case Fn::Mix: return true;
+        default: return false;
+    }
+}
+
+// fold_value's lane loop for a float or triple result, with fold_builtin's NaN/Inf rule.
+bool fold_lanewise(Fn fn, Type t, std::span<const FoldValue> args, FoldValue& out) {
+    const size_t n = args.size();
+    if (n == 0 || n > 3) return false;
+    const int lanes = is_triple(t) ? 3 : 1;
+    for (int l = 0; l < lanes; ++l) {
+        float a[3];
+        for (size_t i = 0; i < n; ++i) a[i] = args[i].v[l];
+        if (!k::scalar(fn, a, int(n), false, out.v[l])) return false;
+    }
+    if (lanes == 1) out.v[1] = out.v[2] = out.v[0];
+    for (float x : out.v)
+        if (!std::isfinite(x)) return false;
+    out.type = t;
+    return true;
+}
+
 }  // namespace
 
 bool same_value(const Val& a, const Val& b) {
@@ -62,8 +85,53 @@ bool same_value(const Val& a, const Val& b) {
     return a.c.type == b.c.type && a.c.v[0] == b.c.v[0] && a.c.v[1] == b.c.v[1] && a.c.v[2] == b.c.v[2];
 }
 
-TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, const double* option_values)
-    : m_(m), rs_(rs), consts_(const_cache), option_values_(option_values) {
+bool fold_call(Fn fn, Type t, std::span<const FoldValue> args, FoldValue& out) {
+    if (t != Type::Int && lanewise(fn)) return fold_lanewise(fn, t, args, out);
+    if (args.empty() || args.size() > kMaxFoldArgs || !builtin_info(fn).foldable) return false;
+    if (!fold_builtin(fn, t, args, out)) return false;
+    out.type = t;
+    out = normalised(out);
+    return true;
+}
+
+bool fold_convert(const FoldValue& x, Type t, FoldValue& out) {
+    if (!fold_builtin(Fn::Cast, t, std::span<const FoldValue>(&x, 1), out)) return false;
+    out.type = t;
+    out = normalised(out);
+    return true;
+}
+
+FoldValue const_fold_value(const ConstValue& c) {
+    FoldValue v;
+    v.type = c.type;
+    if (c.type == Type::Int) v.v[0] = v.v[1] = v.v[2] = float(c.i);
+    else std::copy(c.f, c.f + 3, v.v);
+    return normalised(v);
+}
+
+void TemplateMemo::begin_pass(size_t nodes) {
+    if (stamp_.size() < nodes) {
+        stamp_.resize(nodes, 0);
+        val_.resize(nodes);
+    }
+    pass_ = next();
+    app_ = next();
+}
+
+uint32_t TemplateMemo::next() {
+    if (++clock_ == 0) {
+        // The clock wrapped: forget every entry (re-evaluation gives the same values).
+        std::fill(stamp_.begin(), stamp_.end(), 0);
+        clock_ = 1;
+        pass_ = ++clock_;
+        return ++clock_;
+    }
+    return clock_;
+}
+
+TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, const double* option_values,
+                           TemplateMemo& memo)
+    : m_(m), rs_(rs), consts_(const_cache), option_values_(option_values), memo_(memo) {
     std::fill(std::begin(globals_), std::end(globals_), kNoTerm);
 }
 
@@ -104,18 +172,18 @@ TermId TemplateEval::constant(int32_t index) {
     return c;
 }
 
-Val TemplateEval::val(uint32_t node) {
-    const TNode& t = rs_.tnodes[node];
+Val TemplateEval::compute(const TNode& t) {
     const uint32_t* k = rs_.tkids.data() + t.kids;
     switch (t.op) {
         case TOp::Slot: return slots_[t.a];
         case TOp::Const: {
             const ConstValue& v = rs_.consts[t.a];
-            if (v.type == Type::Int) {
-                float f[3] = {float(v.i), float(v.i), float(v.i)};
-                return const_val(Type::Int, f);
+            if (v.type == Type::Int || v.type == Type::Float || is_triple(v.type)) {
+                Val r;
+                r.is_const = true;
+                r.c = const_fold_value(v);
+                return r;
             }
-            if (v.type == Type::Float || is_triple(v.type)) return const_val(v.type, v.f);
             return of_term(constant(t.a));
         }
         case TOp::Option: {
@@ -132,15 +200,16 @@ Val TemplateEval::val(uint32_t node) {
             Val x = val(k[0]);
             if (x.is_const ? x.c.type == t.type : m_.term(x.id).type == t.type) return x;
             if (x.is_const) {
-                FoldValue out;
-                if (fold_builtin(Fn::Cast, t.type, std::span<const FoldValue>(&x.c, 1), out)) return folded(out, t.type);
+                Val r;
+                r.is_const = true;
+                if (fold_convert(x.c, t.type, r.c)) return r;
             }
-            return of_term(m_.convert(term(x), t.type));
+            return of_term(m_.convert(term_at(k[0], x), t.type));
         }
         case TOp::Select: {
             Val c = val(k[0]);
             if (c.is_const) return val(c.c.v[0] != 0 ? k[1] : k[2]);
-            TermId a[3] = {term(c), eval(k[1]), eval(k[2])};
+            TermId a[3] = {term_at(k[0], c), eval(k[1]), eval(k[2])};
             return of_term(m_.call(Fn::Select, t.type, a));
         }
         case TOp::Same: {
@@ -183,22 +252,31 @@ Val TemplateEval::val(uint32_t node) {
 }
 
 Val TemplateEval::call(const TNode& t, const uint32_t* k) {
-    Buffer<Val, kMaxArgs> a;
-    size_t n = std::min<size_t>(t.nkids, kMaxArgs);
+    // Most calls have at most 3 arguments; their small frame keeps the recursion's
+    // stack in cache.
+    if (t.nkids <= 3) return call_n<3>(t, k);
+    return call_n<kMaxArgs>(t, k);
+}
+
+template <size_t N>
+Val TemplateEval::call_n(const TNode& t, const uint32_t* k) {
+    Buffer<Val, N> a;
+    size_t n = std::min<size_t>(t.nkids, N);
     bool all_const = n > 0 && n <= kMaxFoldArgs;
     for (size_t i = 0; i < n; ++i) {
         a.set(i, val(k[i]));
         all_const = all_const && a[i].is_const;
     }
     Fn fn = Fn(t.a);
-    if (all_const && builtin_info(fn).foldable) {
-        Buffer<FoldValue, kMaxFoldArgs> in;
+    if (all_const) {
+        Buffer<FoldValue, std::min(N, kMaxFoldArgs)> in;
         for (size_t i = 0; i < n; ++i) in.set(i, a[i].c);
-        FoldValue out;
-        if (fold_builtin(fn, t.type, std::span<const FoldValue>(in.data(), n), out)) return folded(out, t.type);
+        Val r;
+        r.is_const = true;
+        if (fold_call(fn, t.type, std::span<const FoldValue>(in.data(), n), r.c)) return r;
     }
-    TermId ids[kMaxArgs];
-    for (size_t i = 0; i < n; ++i) ids[i] = term(a[i]);
+    TermId ids[N];
+    for (size_t i = 0; i < n; ++i) ids[i] = term_at(k[i], a[i]);
     if ((fn == Fn::Eq || fn == Fn::Ne) && n == 2 && m_.term(ids[0]).type == Type::String) {
         // Strings are interned, so equal constants are the same term.
         bool both_const = m_.is_const(ids[0]) && m_.is_const(ids[1]);
@@ -213,7 +291,7 @@ Val TemplateEval::scale(const uint32_t* k) {
     Val w = val(k[0]);
     if (const_zero(w)) return of_term(m_.null_closure());
     if (const_one(w)) return val(k[1]);
-    TermId wt = term(w);
+    TermId wt = term_at(k[0], w);
     return of_term(m_.scale(wt, eval(k[1])));
 }
 

@@ -10,6 +10,13 @@
 // build. No allocation: the caller owns the slot array and the caches.
 // A scaled closure whose weight folds to 0 is not built at all (Material::scale would
 // drop it anyway), so realising a normal form with empty lobes costs nothing for them.
+// Templates are DAGs with shared nodes (optimise_templates); TemplateMemo keeps the
+// value of a shared node for one application, and of a slot-free one for a whole pass.
+// Re-evaluating such a node would re-intern the same terms in the same order, so the
+// memo changes the time, never the arena.
+#include <span>
+#include <vector>
+
 #include "algebra/fold.h"
 #include "algebra/material.h"
 #include "rewrite/rule_set.h"
@@ -26,19 +33,76 @@ struct Val {
 // them) or the identical term.
 bool same_value(const Val& a, const Val& b);
 
+// The folds of the evaluator on constants, shared with the template optimiser so that
+// what it folds at load time is bit for bit what a rewrite would fold.
+// A call of a foldable built-in, typed `t` (ints truncated, scalars broadcast); false
+// if it does not fold (not foldable, too many arguments, NaN/Inf result).
+bool fold_call(Fn fn, Type t, std::span<const FoldValue> args, FoldValue& out);
+// A conversion of a constant to type `t`; false if it does not fold.
+bool fold_convert(const FoldValue& x, Type t, FoldValue& out);
+// The value of a numeric template constant (ints and floats broadcast).
+FoldValue const_fold_value(const ConstValue& c);
+
+// Memoised template values (see TMemo), reused from one rewrite to the next: every
+// entry carries the stamp of the pass or application that computed it, so starting a
+// new one clears nothing.
+class TemplateMemo {
+public:
+    // Starts the rewrite of one material with a rule set of `nodes` template nodes.
+    void begin_pass(size_t nodes);
+    // Starts one rule application (or realisation): new slot values.
+    void begin_application() { app_ = next(); }
+
+    bool has(uint32_t node, TMemo m) const { return stamp_[node] == current(m); }
+    Val& get(uint32_t node) { return val_[node]; }
+    void put(uint32_t node, TMemo m, const Val& v) {
+        stamp_[node] = current(m);
+        val_[node] = v;
+    }
+
+private:
+    uint32_t current(TMemo m) const { return m == TMemo::Pass ? pass_ : app_; }
+    uint32_t next();
+
+    std::vector<uint32_t> stamp_;
+    std::vector<Val> val_;
+    uint32_t clock_ = 0, pass_ = 0, app_ = 0;
+};
+
 class TemplateEval {
 public:
     static constexpr size_t kMaxArgs = 48;
 
-    TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, const double* option_values);
+    TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, const double* option_values,
+                 TemplateMemo& memo);
 
     void set_slots(const Val* slots) { slots_ = slots; }
-    Val val(uint32_t node);
-    TermId eval(uint32_t node) { return term(val(node)); }
+    Val val(uint32_t node) {
+        const TNode& t = rs_.tnodes[node];
+        if (t.op == TOp::Slot) return slots_[t.a];
+        if (t.memo == TMemo::None) return compute(t);
+        if (memo_.has(node, t.memo)) return memo_.get(node);
+        Val v = compute(t);
+        memo_.put(node, t.memo, v);
+        return v;
+    }
+    // The value as a term.
+    TermId eval(uint32_t node) { return term_at(node, val(node)); }
     TermId term(const Val& v);
     Val of_term(TermId t) const;
 
 private:
+    // The term of value v of `node`; a memoised node keeps the term it interned.
+    TermId term_at(uint32_t node, const Val& v) {
+        if (v.id != kNoTerm) return v.id;
+        TermId id = term(v);
+        const TNode& t = rs_.tnodes[node];
+        if (t.memo != TMemo::None && memo_.has(node, t.memo)) memo_.get(node).id = id;
+        return id;
+    }
+    Val compute(const TNode& t);
+    template <size_t N>
+    Val call_n(const TNode& t, const uint32_t* kids);
     TermId constant(int32_t index);
     Val call(const TNode& t, const uint32_t* kids);
     Val scale(const uint32_t* kids);
@@ -47,6 +111,7 @@ private:
     const RuleSet& rs_;
     TermId* consts_;
     const double* option_values_;
+    TemplateMemo& memo_;
     const Val* slots_ = nullptr;
     TermId globals_[size_t(GlobalId::Count)];
 };

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "emit/lobe_count.h"
 #include "metrics/flip.h"
 #include "metrics/image_error.h"
 #include "render/material_loader.h"
@@ -103,7 +104,8 @@ MaterialTrade measure_material(const std::string& path, const std::vector<const 
     BakeCostOptions bake_opt;
     bake_opt.screen_pixels = out.screen_pixels =
         screen_pixels(*scene, 0, opt.width ? opt.width : scene->film.width, opt.height ? opt.height : scene->film.height);
-    bake_opt.mesh_path = object_mesh_path(*scene, 0);
+    out.film_screen_pixels = screen_pixels(*scene, 0, scene->film.width, scene->film.height);
+    bake_opt.mesh_path = out.mesh_path = object_mesh_path(*scene, 0);
     bake_opt.threads = opt.threads;
     try {
         // The levels: the original and its rewrite to each target.
@@ -126,7 +128,8 @@ MaterialTrade measure_material(const std::string& path, const std::vector<const 
             lm.level = levels[i].first;
             lm.normal_form = forms[i];
             lm.simplify_us = rewrite_us[i];
-            lm.lobes = levels[i].second.root == kNoTerm ? 0 : levels[i].second.summands(levels[i].second.root).size();
+            // Every lobe a renderer evaluates, through layers too: a coated material is not "1 lobe".
+            lm.lobes = emit::count_lobes(levels[i].second, levels[i].second.root);
             lm.terms = reachable_terms(levels[i].second);
             if (opt.bake) {
                 bake_opt.label = std::filesystem::path(path).stem().string() + "_" + lm.level;

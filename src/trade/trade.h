@@ -48,7 +48,9 @@ struct MaterialTrade {
     bool ok = false;
     bool bad_input = false;  // the error is the input's (parse, scene), not a failure to measure
     std::string error;
-    int screen_pixels = 0;   // pixels across the object: what the bake resolution follows
+    int screen_pixels = 0;   // pixels across the object on the measuring film: what the bake cost follows
+    int film_screen_pixels = 0;  // the same on the scene's own film: what a bake for the scene needs
+    std::string mesh_path;   // OBJ of the object ("" for a sphere or quad shape)
     std::vector<LevelMeasure> levels;
     std::vector<metrics::RgbImage> images;  // one per level (mean of the two seeds)
 };

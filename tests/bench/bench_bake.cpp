@@ -6,7 +6,9 @@
 //   oiiotool     the same chain: a.exr --mulc 0.7 b.exr --mulc 0.5 --add --clamp -d half
 //   I/O floor    OIIO alone: read both inputs, write the half output, nothing else
 // once with zip output and once uncompressed; then the compute-only throughput (no
-// file I/O, inputs resident) for that graph and for 4 octaves of perlin noise
+// file I/O, inputs resident, interleaved half output as the baker hands to the
+// encoder) for that graph, the fused-loop ceiling for it (the same chain as one hand
+// loop over the resident planes) and their ratio, and 4 octaves of perlin noise
 // mixing two colours. Figures are medians over the runs.
 //
 // The load average is printed before and after (the machine may be shared).
@@ -29,11 +31,13 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "bake/baker.h"
+#include "bake/half_rows.h"
 #include "eval/evaluator.h"
 #include "eval/texture.h"
 
@@ -82,13 +86,16 @@ void write_input(const std::string& path, int size, uint32_t seed) {
 }
 
 // The I/O floor: decode both inputs, write the output (prepared beforehand, already
-// half: the floor does not even convert), nothing else.
+// half: the floor does not even convert), nothing else. The input buffers are
+// allocated without zeroing, as closure-lod's resident planes are, so that both
+// sides pay the same for memory.
 void io_floor(const std::string& a, const std::string& b, const std::string& out, int size, const char* comp,
               const std::vector<Imath::half>& result) {
-    std::vector<float> pa(size_t(size) * size * 3), pb(pa.size());
-    for (auto [path, buf] : {std::pair{&a, &pa}, std::pair{&b, &pb}}) {
+    const size_t n = size_t(size) * size * 3;
+    std::unique_ptr<float[]> pa(new float[n]), pb(new float[n]);
+    for (auto [path, buf] : {std::pair{&a, pa.get()}, std::pair{&b, pb.get()}}) {
         auto in = OIIO::ImageInput::open(*path);
-        in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, buf->data());
+        in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, buf);
     }
     auto o = OIIO::ImageOutput::create(out);
     OIIO::ImageSpec spec(size, size, 3, OIIO::TypeDesc::HALF);
@@ -170,8 +177,9 @@ double thread_cpu_seconds() {
 // also counts TBB's idle spinning, which on a short job is a large share.
 std::atomic<double> g_work_cpu{0};
 
-// Evaluates root over the size^2 texel grid into a float RGB buffer, rows in parallel.
-void compute_only(const eval::Program& p, int size, std::vector<float>& out) {
+// Evaluates root over the size^2 texel grid into an interleaved half RGB buffer, rows
+// in parallel: what the baker does between decode and encode.
+void compute_only(const eval::Program& p, int size, std::vector<uint16_t>& out) {
     struct Row {
         eval::Evaluator ev;
         std::vector<float> u, v, r, g, b;
@@ -189,8 +197,36 @@ void compute_only(const eval::Program& p, int size, std::vector<float>& out) {
             in.n = size_t(size), in.u = w.u.data(), in.v = w.v.data();
             float* o[1][3] = {{w.r.data(), w.g.data(), w.b.data()}};
             w.ev.run(p, in, std::span<float* const[3]>(o, 1));
-            float* dst = out.data() + size_t(y) * size * 3;
-            for (int x = 0; x < size; ++x) dst[3 * x] = w.r[x], dst[3 * x + 1] = w.g[x], dst[3 * x + 2] = w.b[x];
+            const float* planes[3] = {w.r.data(), w.g.data(), w.b.data()};
+            bake::planes_to_half(planes, 3, size_t(size), out.data() + size_t(y) * size * 3);
+        }
+        g_work_cpu.fetch_add(thread_cpu_seconds() - c0);
+    });
+}
+
+// The fused-loop ceiling for the texture graph: the same rows, the resident input
+// planes read directly, the whole chain written by hand in one loop per chunk of
+// kChunk texels, the same half conversion. No interpreter, no checks.
+void ceiling(const eval::TextureCache::Planes& a, const eval::TextureCache::Planes& b, int size,
+             std::vector<uint16_t>& out) {
+    constexpr int kChunk = 512;
+    out.resize(size_t(size) * size * 3);
+    tbb::parallel_for(tbb::blocked_range<int>(0, size, 4), [&](const tbb::blocked_range<int>& rr) {
+        const double c0 = thread_cpu_seconds();
+        alignas(64) float tmp[3][kChunk];
+        for (int y = rr.begin(); y < rr.end(); ++y) {
+            for (int x0 = 0; x0 < size; x0 += kChunk) {
+                const int n = std::min(kChunk, size - x0);
+                const size_t off = size_t(y) * size_t(size) + size_t(x0);
+                for (int c = 0; c < 3; ++c) {
+                    const float* __restrict pa = a.plane[c] + off;
+                    const float* __restrict pb = b.plane[c] + off;
+                    float* __restrict t = tmp[c];
+                    for (int i = 0; i < n; ++i) t[i] = std::min(std::max(0.7f * pa[i] + 0.5f * pb[i], 0.0f), 1.0f);
+                }
+                const float* planes[3] = {tmp[0], tmp[1], tmp[2]};
+                bake::planes_to_half(planes, 3, size_t(n), out.data() + off * 3);
+            }
         }
         g_work_cpu.fetch_add(thread_cpu_seconds() - c0);
     });
@@ -288,7 +324,7 @@ int main(int argc, char** argv) {
             work.push_back(g_work_cpu.load());
         };
     };
-    std::vector<float> buf;
+    std::vector<uint16_t> buf, ceil_buf;
     {
         Graph g = simple_graph(a, b);
         eval::TextureCache cache;
@@ -299,9 +335,18 @@ int main(int argc, char** argv) {
         eval::Program p = eval::Program::compile(g.m, roots, co);
         compute_only(p, size, buf);
         Timing t = median_seconds(runs, timed([&] { compute_only(p, size, buf); }));
+        const std::string w_cl = work_fig(t);
+        const size_t direct = cache.direct_lanes(), filtered = cache.filtered_lanes();
+        const eval::TextureCache::Planes pa = cache.level0(cache.open(a), nullptr), pb = cache.level0(cache.open(b), nullptr);
+        ceiling(pa, pb, size, ceil_buf);
+        Timing tc = median_seconds(runs, timed([&] { ceiling(pa, pb, size, ceil_buf); }));
+        const std::string w_ceil = work_fig(tc);
+        if (ceil_buf != buf) fmt::print(stderr, "bench_bake: the evaluator's compute-only output differs from the ceiling loop\n");
         fmt::print("compute only, texture graph:                      {} {{{}}}  Mpx/s  (goal >= 600; direct texel lanes {:.0f}%)\n",
-                   fig(t), work_fig(t), 100.0 * double(cache.direct_lanes()) /
-                               double(std::max<size_t>(1, cache.direct_lanes() + cache.filtered_lanes())));
+                   fig(t), w_cl, 100.0 * double(direct) / double(std::max<size_t>(1, direct + filtered)));
+        fmt::print("fused-loop ceiling, texture graph (hand loop):    {} {{{}}}  Mpx/s\n", fig(tc), w_ceil);
+        fmt::print("  evaluator / ceiling: {:.2f} by wall, {:.2f} by worker CPU (goal >= 0.5)\n", tc.wall / t.wall,
+                   std::stod(w_cl) / std::max(1e-9, std::stod(w_ceil)));
     }
     {
         Graph g = perlin_graph();

@@ -1,7 +1,8 @@
 // Render throughput on the reference scenes: samples/s and rays/s with 1 and 2 threads
 // (median of runs), the ratio to this machine's anchors (raw Embree: ~26 M incoherent
 // rays/s on 2 threads; a minimal diffuse path tracer: ~9 M paths/s of 3 segments), and
-// the time our tracer would need at each case's spp against Mitsuba 3's recorded time.
+// the time our tracer would need at each case's spp against Mitsuba 3's recorded time
+// (and their ratio), and a hash of the image: it must be the same for 1 and 2 threads.
 //   bench_render [--spp N] [--runs R] [--case NAME]...
 // CPU seconds are printed next to wall seconds: on a shared machine wall time includes
 // waiting for the cores, and the CPU-based rate is the one to compare.
@@ -11,7 +12,9 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "render/agreement.h"
@@ -41,7 +44,13 @@ std::string load_average() {
 
 struct Measure {
     double wall = 0, cpu = 0, samples = 0, rays = 0;
+    size_t hash = 0;  // of the image's bytes
 };
+
+size_t image_hash(const render::ImageRgb& img) {
+    return std::hash<std::string_view>{}(
+        std::string_view(reinterpret_cast<const char*>(img.data.data()), img.data.size() * sizeof(float)));
+}
 
 Measure median_run(const render::World& world, int spp, int threads, int runs) {
     std::vector<Measure> ms;
@@ -49,12 +58,12 @@ Measure median_run(const render::World& world, int spp, int threads, int runs) {
         render::RenderOptions opt;
         opt.spp = spp;
         opt.threads = threads;
-        opt.seed = uint64_t(r);
+        opt.seed = 0;  // the same image every run, so its hash can be compared across thread counts
         opt.progress = false;
         render::RenderStats st;
         double c0 = cpu_seconds();
-        render::render(world, opt, &st);
-        ms.push_back({st.seconds, cpu_seconds() - c0, double(st.samples), double(st.rays)});
+        render::ImageRgb img = render::render(world, opt, &st);
+        ms.push_back({st.seconds, cpu_seconds() - c0, double(st.samples), double(st.rays), image_hash(img)});
     }
     std::sort(ms.begin(), ms.end(), [](const Measure& a, const Measure& b) { return a.wall < b.wall; });
     return ms[ms.size() / 2];
@@ -83,8 +92,10 @@ int main(int argc, char** argv) {
     const std::string scene_dir = std::string(CL_SOURCE_DIR) + "/tests/reference";
     std::printf("median of %d runs, %d spp, 256x256 unless noted; load average at start: %s\n", runs, spp,
                 load_average().c_str());
-    std::printf("%-26s %3s %8s %8s %10s %10s %10s %10s %8s %8s %12s %12s\n", "scene", "thr", "wall s", "cpu s",
-                "Msamp/s", "Mrays/s", "Msamp/cpu", "Mrays/cpu", "vs26M", "vs9M", "t@ref spp", "Mitsuba s");
+    std::printf("%-26s %3s %8s %8s %10s %10s %10s %10s %8s %8s %12s %12s %9s %18s\n", "scene", "thr", "wall s", "cpu s",
+                "Msamp/s", "Mrays/s", "Msamp/cpu", "Mrays/cpu", "vs26M", "vs9M", "t@ref spp", "Mitsuba s", "ours/Mts",
+                "image hash");
+    bool all_same = true;
     for (const std::string& name : cases) {
         // "diffuse3": the furnace scene cut to 3 segments, the minimal path tracer's workload.
         bool diffuse3 = name == "diffuse3";
@@ -101,22 +112,30 @@ int main(int argc, char** argv) {
         std::string err;
         bool have_ref = render::load_reference_case(ref_dir, file, ref, err);
         render::World world(*scene, eval::CompileOptions{});
+        size_t first_hash = 0;
         for (int threads : {1, 2}) {
             Measure m = median_run(world, spp, threads, runs);
             // Idle-machine rates: per CPU-second times the threads that would run.
             double sps = m.samples / m.wall, rps = m.rays / m.wall;
             double sps_cpu = m.samples / m.cpu * threads, rps_cpu = m.rays / m.cpu * threads;
             double t_ref = have_ref && !diffuse3 ? m.samples / sps_cpu * double(ref.spp) / spp : 0;
-            std::printf("%-26s %3d %8.2f %8.2f %10.3f %10.3f %10.3f %10.3f %8.3f %8.3f %12.1f %12.1f\n", name.c_str(),
-                        threads, m.wall, m.cpu, sps * 1e-6, rps * 1e-6, sps_cpu * 1e-6, rps_cpu * 1e-6,
-                        rps_cpu / kEmbreeRaysPerSec, sps_cpu / kMinimalPathsPerSec, t_ref,
-                        have_ref && !diffuse3 ? ref.reference_seconds : 0.0);
+            double t_mts = have_ref && !diffuse3 ? ref.reference_seconds : 0.0;
+            if (threads == 1) first_hash = m.hash;
+            bool same = m.hash == first_hash;
+            all_same = all_same && same;
+            std::printf("%-26s %3d %8.2f %8.2f %10.3f %10.3f %10.3f %10.3f %8.3f %8.3f %12.1f %12.1f %9.2f %016zx%s\n",
+                        name.c_str(), threads, m.wall, m.cpu, sps * 1e-6, rps * 1e-6, sps_cpu * 1e-6, rps_cpu * 1e-6,
+                        rps_cpu / kEmbreeRaysPerSec, sps_cpu / kMinimalPathsPerSec, t_ref, t_mts,
+                        t_mts > 0 ? t_ref / t_mts : 0.0, m.hash, same ? "" : " DIFFERS");
             std::fflush(stdout);
         }
     }
     std::printf("load average at end: %s\n", load_average().c_str());
+    std::printf("images bit-identical for 1 and 2 threads: %s\n", all_same ? "yes" : "NO");
     std::printf("M*/cpu = per CPU-second x threads (the rate on an otherwise idle machine);\n"
                 "vs26M = (Mrays/cpu) / 26 (raw Embree), vs9M = (Msamp/cpu) / 9 (minimal 3-segment path tracer);\n"
-                "t@ref spp = idle-machine time extrapolated to the case's spp, to compare with Mitsuba's.\n");
-    return 0;
+                "t@ref spp = idle-machine time extrapolated to the case's spp, to compare with Mitsuba's;\n"
+                "ours/Mts = t@ref spp / Mitsuba s (below 1: faster than Mitsuba; Mitsuba ran on 2 threads, so the\n"
+                "2-thread row is the comparison).\n");
+    return all_same ? 0 : 1;
 }

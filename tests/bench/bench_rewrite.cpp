@@ -1,7 +1,9 @@
 // bench_rewrite: microseconds per material for the table-driven rewriter, single
 // thread, per corpus and per target. Prints, for each:
 //   rewrite alone (hot)   rewrite_in_place on a fresh copy of the parsed input (the copy
-//                         is not timed; every repetition rewrites from scratch)
+//                         is not timed; every repetition rewrites from scratch), by the
+//                         wall clock and by the thread's CPU time (which includes its
+//                         clock's own system call, a few tenths of a microsecond)
 //   copy+rewrite (hot)    rw::rewrite(), which copies the input arena first
 //   parse+rewrite+emit    load_shader_file + rewrite + emit_osl
 // as the median and p95 over materials of each material's median over repetitions, and
@@ -10,7 +12,9 @@
 // Ends with the process CPU time and the load average, since the wall-clock medians
 // of a shared machine are pessimistic.
 //
-// Usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [CORPUS...]
+// Usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--dump FILE] [CORPUS...]
+// --dump writes every rewritten material (target, normal form, emitted OSL) to FILE, so
+// that two builds can be compared for identical output over the whole corpus.
 // A CORPUS is a directory (every .osl below it) or a manifest file (one path a line,
 // relative to the manifest's folder). Default: shaders/manifest.txt and ../shared/corpus.
 #include <algorithm>
@@ -25,6 +29,7 @@
 #include <vector>
 
 #include <sys/resource.h>
+#include <time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -40,6 +45,14 @@ constexpr double kPaperUs = 1000.0;  // Kettner 2017: 1-2 ms per material; the a
 const char* const kTargets[] = {"diffuse", "glossy_diffuse", "metallic_roughness"};
 
 double us_since(Clock::time_point t0) { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); }
+
+// This thread's CPU time in microseconds: unlike the wall clock, it does not count the
+// time other processes of a loaded machine take the core away.
+double thread_cpu_us() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) * 1e6 + double(t.tv_nsec) * 1e-3;
+}
 
 double percentile(std::vector<double> v, double p) {
     if (v.empty()) return 0;
@@ -93,6 +106,7 @@ struct Settings {
     int full_reps = 5;
     size_t limit = 0;
     bool full = true;
+    std::string dump;  // file for the rewritten materials, empty for none
 };
 
 std::vector<Input> load_corpus(const std::string& corpus, const Settings& set) {
@@ -127,7 +141,7 @@ void print_row(const char* what, const std::vector<double>& per_material) {
 }
 
 // Runs every target over one corpus; returns false if a rewrite or emit failed.
-bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, const Settings& set) {
+bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, const Settings& set, FILE* dump) {
     for (const char* name : kTargets) {
         cl::SourceManager sm;
         cl::Diagnostics diag(sm);
@@ -136,17 +150,19 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
             diag.print(stderr);
             return false;
         }
-        std::vector<double> hot, hot_copy, full;
+        std::vector<double> hot, hot_cpu, hot_copy, full;
         size_t terms = 0;
         cl::rw::RewriteOptions opt;
-        std::vector<double> t_hot(size_t(set.reps)), t_copy(size_t(set.reps)), t_full(size_t(set.full_reps));
+        std::vector<double> t_hot(size_t(set.reps)), t_cpu(size_t(set.reps)), t_copy(size_t(set.reps)), t_full(size_t(set.full_reps));
         for (const Input& in : inputs) {
             terms += in.material->size();
             for (int r = 0; r < set.reps; ++r) {
                 cl::Material m = *in.material;  // untimed: every repetition rewrites a fresh input
+                double c0 = thread_cpu_us();
                 auto t0 = Clock::now();
                 cl::rw::rewrite_in_place(m, *rs, opt);
                 t_hot[size_t(r)] = us_since(t0);
+                t_cpu[size_t(r)] = thread_cpu_us() - c0;
             }
             for (int r = 0; r < set.reps; ++r) {
                 auto t0 = Clock::now();
@@ -154,7 +170,13 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
                 t_copy[size_t(r)] = us_since(t0);
                 if (res.form.state < 0) return false;
             }
+            if (dump) {
+                cl::rw::RewriteResult res = cl::rw::rewrite(*in.material, *rs, opt);
+                std::fprintf(dump, "=== %s -> %s (%s)\n%s", in.path.c_str(), name, res.form.name.c_str(),
+                             cl::emit_osl(res.material).c_str());
+            }
             hot.push_back(percentile(t_hot, 0.5));
+            hot_cpu.push_back(percentile(t_cpu, 0.5));
             hot_copy.push_back(percentile(t_copy, 0.5));
             if (!set.full) continue;
             for (int r = 0; r < set.full_reps; ++r) {
@@ -172,6 +194,7 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
         std::printf("  %s on %s (%zu rules, %zu materials, mean %.0f terms per input arena)\n", name, corpus.c_str(),
                     rs->rules.size(), inputs.size(), double(terms) / double(inputs.size()));
         print_row("rewrite alone (hot)", hot);
+        print_row("  same, thread CPU time", hot_cpu);
         print_row("copy+rewrite (hot)", hot_copy);
         if (set.full) print_row("parse+rewrite+emit", full);
         auto worst = std::max_element(hot.begin(), hot.end()) - hot.begin();
@@ -195,8 +218,9 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--full-reps") && i + 1 < argc) set.full_reps = std::max(1, std::atoi(argv[++i]));
         else if (!std::strcmp(argv[i], "--limit") && i + 1 < argc) set.limit = size_t(std::atol(argv[++i]));
         else if (!std::strcmp(argv[i], "--no-full")) set.full = false;
+        else if (!std::strcmp(argv[i], "--dump") && i + 1 < argc) set.dump = argv[++i];
         else if (argv[i][0] == '-') {
-            std::fprintf(stderr, "usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [CORPUS...]\n");
+            std::fprintf(stderr, "usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--dump FILE] [CORPUS...]\n");
             return 2;
         } else {
             corpora.push_back(argv[i]);
@@ -207,6 +231,11 @@ int main(int argc, char** argv) {
     std::printf("bench_rewrite: %d reps (rewrite), %d reps (parse+rewrite+emit), 1 thread; anchor: the paper's %.0f us\n",
                 set.reps, set.full_reps, kPaperUs);
     print_load("at start");
+    std::unique_ptr<FILE, int (*)(FILE*)> dump(nullptr, &std::fclose);
+    if (!set.dump.empty() && !(dump = {std::fopen(set.dump.c_str(), "w"), &std::fclose})) {
+        std::fprintf(stderr, "bench_rewrite: cannot write %s\n", set.dump.c_str());
+        return 2;
+    }
     auto wall0 = Clock::now();
     for (const std::string& corpus : corpora) {
         std::vector<Input> inputs = load_corpus(corpus, set);
@@ -214,7 +243,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "bench_rewrite: no materials in %s\n", corpus.c_str());
             return 1;
         }
-        if (!bench_corpus(corpus, inputs, set)) {
+        if (!bench_corpus(corpus, inputs, set, dump.get())) {
             std::fprintf(stderr, "bench_rewrite: a rewrite or emit failed on %s\n", corpus.c_str());
             return 1;
         }

@@ -310,8 +310,12 @@ TEST_CASE("mesh bakes rasterise P and N in UV space and dilate the charts", "[ba
     CHECK(im.at(6, 8, 0) == Approx((6.5f / 16 - 0.5f) * 4).margin(1e-3));
     CHECK(im.at(3, 8, 0) == Approx(im.at(4, 8, 0)).margin(1e-3));  // one ring of padding copies the edge
     CHECK(im.at(0, 8, 0) == 0.0f);  // beyond the padding: untouched
-    Image n = read(r.summary.textures[1].path);
-    CHECK(n.at(8, 8, 0) == Approx(1.0f).margin(1e-3));
+    // N.z is 1 on every covered texel: its bake comes out constant and folds.
+    REQUIRE(r.summary.textures.size() == 1);
+    REQUIRE(r.summary.constants.size() == 1);
+    CHECK(r.summary.constants[0].name == "nz");
+    CHECK(r.summary.constants[0].baked);
+    CHECK(r.summary.constants[0].value[0] == 1.0f);
     // Texel density: the quad has area 4 on a UV area 0.25, so 10/unit needs 40 -> 64.
     o.resolution = 0;
     o.texel_density = 10;

@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
+#include <iterator>
 #include <random>
 
 #include "eval/noise.h"
@@ -169,4 +171,36 @@ TEST_CASE("unknown and unsupported noise names are errors with the location", "[
     TermId s = m.call(Fn::Pnoise, Type::Float, {m.const_string("simplex"), m.global(GlobalId::u), m.const_float(2)}, at);
     roots = {s};
     REQUIRE_THROWS_WITH(Program::compile(m, roots), Catch::Contains("periodic noise is not available"));
+}
+
+TEST_CASE("batched cell and perlin noise give noise1's bits, also for huge and non-finite points", "[eval][noise]") {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> d(-50.0f, 50.0f);
+    const size_t n = 517;  // not a multiple of the vector width
+    std::vector<float> pts[4];
+    for (auto& x : pts) {
+        x.resize(n);
+        for (float& f : x) f = d(rng);
+    }
+    const float special[] = {0.0f, -0.0f, 1e20f, -1e20f, NAN, INFINITY, -INFINITY, 2147483648.0f, -0.5f, 0.999999f};
+    for (size_t i = 0; i < std::size(special); ++i) pts[i % 3][i] = special[i];
+    const float* p[4] = {pts[0].data(), pts[1].data(), pts[2].data(), pts[3].data()};
+    const float* per[4] = {p[0], p[0], p[0], p[0]};  // unused: not periodic
+    for (NoiseKind k : {NoiseKind::Cell, NoiseKind::Perlin, NoiseKind::UPerlin})
+        for (int dims = 1; dims <= 3; ++dims) {
+            std::vector<float> o[3];
+            for (auto& x : o) x.assign(n, -7.0f);
+            float* out[3] = {o[0].data(), o[1].data(), o[2].data()};
+            noise_batch(k, dims, false, 3, n, p, per, out);
+            INFO("kind " << int(k) << ", dims " << dims);
+            size_t bad = 0;
+            for (size_t i = 0; i < n; ++i) {
+                const float q[4] = {pts[0][i], pts[1][i], pts[2][i], pts[3][i]};
+                for (uint32_t c = 0; c < 3; ++c) {
+                    const float want = noise1(k, dims, q, nullptr, false, c);
+                    bad += std::memcmp(&want, &o[c][i], 4) != 0;
+                }
+            }
+            CHECK(bad == 0);
+        }
 }

@@ -6,6 +6,7 @@
 #include <OpenImageIO/imageio.h>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -97,6 +98,11 @@ TEST_CASE("simplify --bake: the baked simplified material re-parses and matches 
     o.resolution = kBakeRes;
     o.progress = false;
     o.compile.texture_roots = {dir.string()};
+    // Three arguments bake to constant textures (weights of 0, 1 and 0.2). Folded,
+    // the builder then simplifies the closures and the arguments no longer pair up
+    // by name, so this comparison keeps them as textures; their folding is checked
+    // at the end.
+    o.fold_constant_bakes = false;
     bake::BakeResult br = bake::bake_material(baked, o);
     REQUIRE(!br.summary.textures.empty());
     for (const bake::BakedTexture& t : br.summary.textures) {
@@ -125,6 +131,10 @@ TEST_CASE("simplify --bake: the baked simplified material re-parses and matches 
     // Every closure argument agrees at random UVs (away from the border half-texel of
     // the inputs, where their lookups blend with black).
     auto want = closure_arguments(simplified.material), got = closure_arguments(*back);
+    std::string names;
+    for (const auto& [n, t] : want) names += n + (got.count(n) ? " " : " (missing after the bake) ");
+    INFO("arguments: " << names);
+    INFO(br.summary.report());
     REQUIRE(want.size() >= 4);
     REQUIRE(got.size() == want.size());
     constexpr size_t kPoints = 400;
@@ -143,8 +153,8 @@ TEST_CASE("simplify --bake: the baked simplified material re-parses and matches 
         INFO(name);
         REQUIRE(got.count(name));
         auto a = test::run_roots(simplified.material, {id}, in, co);
-        auto b = test::run_roots(*back, {got[name]}, in, co);
         const int nch = is_triple(simplified.material.term(id).type) ? 3 : 1;
+        auto b = test::run_roots(*back, {got[name]}, in, co);
         float lo = a[0][0][0], hi = lo;
         for (size_t i = 0; i < kPoints; ++i)
             for (int c = 0; c < nch; ++c) {
@@ -154,5 +164,24 @@ TEST_CASE("simplify --bake: the baked simplified material re-parses and matches 
         varying += hi - lo > 0.05f;
     }
     CHECK(varying >= 1);  // the comparison covers a baked, varying field
+
+    // With folding (the default), the constant bakes become their values.
+    Material folded = simplified.material;
+    o.fold_constant_bakes = true;
+    o.out_dir = (dir / "out_folded").string();
+    bake::BakeResult fr = bake::bake_material(folded, o);
+    INFO(fr.summary.report());
+    size_t baked_constants = 0;
+    for (const bake::FoldedConstant& c : fr.summary.constants) {
+        if (!c.baked) continue;
+        ++baked_constants;
+        // The unbaked argument is that constant at every random point.
+        auto a = test::run_roots(simplified.material, {want.at(c.name)}, in, co);
+        const int nch = is_triple(simplified.material.term(want.at(c.name)).type) ? 3 : 1;
+        for (size_t i = 0; i < kPoints; ++i)
+            for (int ch = 0; ch < nch; ++ch) REQUIRE(a[0][ch][i] == Approx(c.value[ch]).margin(1e-4));
+    }
+    CHECK(baked_constants == 3);
+    CHECK(fr.summary.textures.size() + baked_constants == br.summary.textures.size());
     fs::remove_all(dir);
 }

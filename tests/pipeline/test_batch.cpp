@@ -71,7 +71,7 @@ TEST_CASE("shard text parses and partitions the list", "[batch]") {
 
 TEST_CASE("batch reports failures, is incremental and deterministic", "[batch]") {
     fs::path in = fresh_dir("batch_in");
-    for (int i = 0; i < 6; ++i) write(in / "sub" / ("m" + std::to_string(i) + ".osl"), "shader m" + std::to_string(i) + "() {}\n");
+    for (int i = 0; i < 6; ++i) write(in / "sub" / (std::string("m") + std::to_string(i) + ".osl"), std::string("shader m") + std::to_string(i) + "() {}\n");
     write(in / "bad.osl", "BAD\n");
     SourceManager sm;
     Diagnostics diag(sm);
@@ -128,4 +128,41 @@ TEST_CASE("manifest errors carry file and line", "[batch]") {
     CHECK(hex64(hash_bytes("abc")).size() == 16);
     CHECK(hash_bytes("abc") != hash_bytes("abd"));
     fs::remove_all(d);
+}
+
+TEST_CASE("batch makes a deleted or overwritten output again", "[batch]") {
+    fs::path in = fresh_dir("batch_out_in"), out = fresh_dir("batch_out_out");
+    for (int i = 0; i < 3; ++i) write(in / (std::string("m") + std::to_string(i) + ".osl"), std::string("shader m") + std::to_string(i) + "() {}\n");
+    SourceManager sm;
+    Diagnostics diag(sm);
+    auto items = collect_batch_inputs(in.string(), sm, diag);
+    REQUIRE(items.size() == 3);
+    std::atomic<int> calls{0};
+    // Writes OUT/<name>.tex, as a bake writes its textures.
+    ProcessFn fn = [&](const BatchItem& item) {
+        ++calls;
+        MaterialOutcome o;
+        fs::path tex = out / (item.rel_name + ".tex");
+        write(tex, "texels of " + item.rel_name);
+        o.ok = true;
+        o.outputs = {tex.string()};
+        return o;
+    };
+    BatchOptions opt{out.string(), 2, "fp", true};
+    CHECK(run_batch(items, opt, fn).processed == 3);
+    auto report = nlohmann::json::parse(slurp(out / "m1.json"));
+    REQUIRE(report["outputs"].size() == 1);
+    CHECK(report["outputs"][0]["path"] == (out / "m1.tex").string());
+    CHECK(report["outputs"][0]["hash"] != "missing");
+    CHECK(run_batch(items, opt, fn).skipped == 3);
+    CHECK(calls == 3);
+    fs::remove(out / "m0.tex");
+    write(out / "m2.tex", "changed by hand");
+    BatchSummary s = run_batch(items, opt, fn);
+    CHECK(s.processed == 2);
+    CHECK(s.skipped == 1);
+    CHECK(calls == 5);
+    CHECK(slurp(out / "m2.tex") == "texels of m2");
+    fs::remove_all(in);
+    fs::remove_all(out);
 }

@@ -4,8 +4,6 @@
 // in a small scene, and nothing non-finite comes out of any stage.
 #include <catch2/catch.hpp>
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -13,11 +11,13 @@
 
 #include "bake/material_bake.h"
 #include "frontend/frontend.h"
+#include "pipeline_test_util.h"
 #include "render/material_loader.h"
 #include "render/validation.h"
 #include "rewrite/lod_chain.h"
 
 using namespace cl;
+using cl::test::exr_finite;
 namespace fs = std::filesystem;
 
 namespace {
@@ -51,16 +51,6 @@ bool constants_finite(const Material& m) {
 
 bool image_finite_nonnegative(const render::ImageRgb& im) {
     return std::all_of(im.data.begin(), im.data.end(), [](float x) { return std::isfinite(x) && x >= 0; });
-}
-
-// Reads a baked EXR back and checks that every texel is finite.
-bool exr_finite(const std::string& path) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) return false;
-    const OIIO::ImageSpec& spec = in->spec();
-    std::vector<float> px(size_t(spec.width) * spec.height * spec.nchannels);
-    bool ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data());
-    return ok && std::all_of(px.begin(), px.end(), [](float x) { return std::isfinite(x); });
 }
 
 struct RuleSets {

@@ -1,0 +1,189 @@
+// The rewriter's speed-ups must not change what it builds: the load-time template
+// optimisation (folding, sharing, memo classes), the memo itself and the lane-wise
+// folds are checked against the plain path, term for term.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "frontend/frontend.h"
+#include "rewrite/rewriter.h"
+#include "rewrite/rule_compiler.h"
+#include "rewrite/rule_parser.h"
+#include "rewrite/template_eval.h"
+
+namespace {
+
+using namespace cl;
+using namespace cl::rw;
+
+// A shipped rule set compiled as written: no folding, no sharing, no memo.
+std::unique_ptr<RuleSet> reference_rule_set(const std::string& name, SourceManager& sm, Diagnostics& diag) {
+    auto file = sm.load(rules_path_for_target(name));
+    REQUIRE(file);
+    ast::File f = parse_rule_file(sm, *file, diag);
+    auto rs = std::make_unique<RuleSet>();
+    rs->catalog = &Catalog::builtin();
+    rs->path = sm.name(*file);
+    REQUIRE(compile_rules(f, *rs, diag, false));
+    return rs;
+}
+
+// Every term of both arenas, the roots, outputs and notes: identical, not just alike.
+void require_same_arena(const Material& a, const Material& b, const std::string& what) {
+    INFO(what);
+    REQUIRE(a.size() == b.size());
+    for (TermId id = 0; id < a.size(); ++id) {
+        const Term &x = a.term(id), &y = b.term(id);
+        bool same = x.op == y.op && x.type == y.type && x.ival == y.ival && x.nkids == y.nkids;
+        for (int i = 0; i < 3; ++i) same = same && std::bit_cast<uint32_t>(x.f[i]) == std::bit_cast<uint32_t>(y.f[i]);
+        for (size_t i = 0; same && i < x.nkids; ++i) same = a.kid(id, i) == b.kid(id, i);
+        if (!same) FAIL_CHECK("term " << id << " differs");
+        REQUIRE(same);
+    }
+    REQUIRE(a.root == b.root);
+    REQUIRE(a.outputs.size() == b.outputs.size());
+    for (size_t i = 0; i < a.outputs.size(); ++i) REQUIRE(a.outputs[i].value == b.outputs[i].value);
+    REQUIRE(a.notes == b.notes);
+}
+
+// Hand-written materials, every 8th generated one, the extremes (but the 10000-lobe
+// sums, which the corpus test covers) and every 4th shader of the shared corpus.
+std::vector<std::string> sample_shaders() {
+    namespace fs = std::filesystem;
+    std::vector<std::string> out;
+    auto add_dir = [&](const fs::path& dir, size_t every) {
+        std::vector<std::string> files;
+        std::error_code ec;
+        for (auto& e : fs::recursive_directory_iterator(dir, ec))
+            if (e.path().extension() == ".osl" && e.path().string().find("sum_10000") == std::string::npos)
+                files.push_back(e.path().string());
+        std::sort(files.begin(), files.end());
+        for (size_t i = 0; i < files.size(); i += every) out.push_back(files[i]);
+    };
+    add_dir(fs::path(CL_SHADERS_DIR) / "materials", 1);
+    add_dir(fs::path(CL_SHADERS_DIR) / "extremes", 1);
+    add_dir(fs::path(CL_SHADERS_DIR) / "generated", 8);
+    add_dir(fs::path(CL_SHARED_DIR) / "corpus" / "materialx", 4);
+    add_dir(fs::path(CL_SHARED_DIR) / "corpus" / "osl", 4);
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("optimised templates rewrite the corpus to the same arena as the templates as written") {
+    SourceManager sm;
+    Diagnostics diag(sm);
+    std::vector<std::unique_ptr<Material>> inputs;
+    for (const std::string& path : sample_shaders()) {
+        SourceManager msm;
+        Diagnostics mdiag(msm);
+        auto m = load_shader_file(path, msm, mdiag);
+        if (m && m->root != kNoTerm) inputs.push_back(std::move(m));
+    }
+    REQUIRE(inputs.size() > 100);
+    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+        auto fast = load_rule_set(rules_path_for_target(name), sm, diag);
+        REQUIRE(fast);
+        auto plain = reference_rule_set(name, sm, diag);
+        REQUIRE(fast->tnodes.size() == plain->tnodes.size());  // nodes are rewritten in place, not added
+        RewriteOptions defaults, overridden;
+        overridden.overrides = {{"merge_normals", 0.0}, {"translucency_as_reflection", 0.3}};
+        for (const RewriteOptions* opt : {&defaults, &overridden}) {
+            for (const auto& in : inputs) {
+                // Alternating rule sets between rewrites also exercises the memo's
+                // expiry from one material (and rule set) to the next.
+                RewriteResult a = rewrite(*in, *fast, *opt);
+                RewriteResult b = rewrite(*in, *plain, *opt);
+                require_same_arena(a.material, b.material, std::string(name) + " " + in->source_path);
+                REQUIRE(a.form.state == b.form.state);
+                REQUIRE(a.rules_applied == b.rules_applied);
+            }
+        }
+    }
+}
+
+TEST_CASE("optimised templates fold constants and share equal nodes") {
+    SourceManager sm;
+    Diagnostics diag(sm);
+    auto fast = load_rule_set(rules_path_for_target("metallic_roughness"), sm, diag);
+    auto plain = reference_rule_set("metallic_roughness", sm, diag);
+    // Count the nodes reachable from the templates of the rules and forms.
+    auto live = [](const RuleSet& rs) {
+        std::vector<uint8_t> seen(rs.tnodes.size(), 0);
+        std::vector<uint32_t> stack;
+        auto root = [&](uint32_t n) { stack.push_back(n); };
+        for (const Rule& r : rs.rules) {
+            for (auto& w : r.wheres) root(w.second);
+            for (const Guard& g : r.guards) root(g.tmpl);
+            for (uint32_t f : r.field_tmpls) root(f);
+        }
+        for (const NormalForm& nf : rs.states) root(nf.realise_tmpl);
+        size_t count = 0, memo = 0;
+        while (!stack.empty()) {
+            uint32_t n = stack.back();
+            stack.pop_back();
+            if (seen[n]) continue;
+            seen[n] = 1;
+            ++count;
+            memo += rs.tnodes[n].memo != TMemo::None;
+            for (uint16_t i = 0; i < rs.tnodes[n].nkids; ++i) stack.push_back(rs.tkids[rs.tnodes[n].kids + i]);
+        }
+        return std::pair{count, memo};
+    };
+    auto [fast_live, fast_memo] = live(*fast);
+    auto [plain_live, plain_memo] = live(*plain);
+    CHECK(plain_memo == 0);
+    CHECK(fast_memo > 0);
+    // The inlined helpers repeat whole sub-expressions: sharing removes most of them.
+    CHECK(fast_live * 2 < plain_live);
+}
+
+TEST_CASE("lane-wise folds give fold_builtin's values bit for bit") {
+    const Fn fns[] = {Fn::Neg, Fn::Sqrt, Fn::Add, Fn::Sub, Fn::Mul, Fn::Div,
+                      Fn::Min, Fn::Max, Fn::Pow, Fn::Clamp, Fn::Mix};
+    const float special[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, 1e-30f, 1e30f, 3e38f, -2.5f,
+                             std::numeric_limits<float>::denorm_min()};
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> uni(-4.0f, 4.0f);
+    std::uniform_int_distribution<int> pick(0, int(std::size(special)) - 1);
+    auto value = [&](Type t) {
+        FoldValue v;
+        v.type = t;
+        for (float& x : v.v) x = rng() % 3 == 0 ? special[pick(rng)] : uni(rng);
+        if (t == Type::Float) v.v[1] = v.v[2] = v.v[0];
+        return v;
+    };
+    size_t folded = 0, refused = 0;
+    for (Fn fn : fns) {
+        const BuiltinInfo& info = builtin_info(fn);
+        REQUIRE(info.foldable);
+        for (int trial = 0; trial < 400; ++trial) {
+            Type result = trial % 2 ? Type::Color : Type::Float;
+            FoldValue args[3];
+            int n = info.min_args;
+            for (int i = 0; i < n; ++i) args[i] = value(result == Type::Color && trial % 4 == 1 && i ? Type::Float : result);
+            std::span<const FoldValue> in(args, size_t(n));
+            FoldValue fast, slow;
+            bool fast_ok = fold_call(fn, result, in, fast);
+            bool slow_ok = fold_builtin(fn, result, in, slow);
+            INFO(info.name << " trial " << trial);
+            REQUIRE(fast_ok == slow_ok);
+            if (!fast_ok) {
+                ++refused;
+                continue;
+            }
+            ++folded;
+            if (result == Type::Float) slow.v[1] = slow.v[2] = slow.v[0];
+            for (int l = 0; l < 3; ++l) REQUIRE(std::bit_cast<uint32_t>(fast.v[l]) == std::bit_cast<uint32_t>(slow.v[l]));
+        }
+    }
+    CHECK(folded > 3000);
+    CHECK(refused > 0);  // the NaN/Inf rule was exercised
+}
