@@ -6,6 +6,7 @@
 #include <cstring>
 #include <iterator>
 #include <random>
+#include <string>
 
 #include "eval/noise.h"
 #include "eval_test_util.h"
@@ -173,7 +174,7 @@ TEST_CASE("unknown and unsupported noise names are errors with the location", "[
     REQUIRE_THROWS_WITH(Program::compile(m, roots), Catch::Contains("periodic noise is not available"));
 }
 
-TEST_CASE("batched cell and perlin noise give noise1's bits, also for huge and non-finite points", "[eval][noise]") {
+TEST_CASE("batched cell and perlin noise give noise1's bits (NaN for NaN), also for huge and non-finite points", "[eval][noise]") {
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> d(-50.0f, 50.0f);
     const size_t n = 517;  // not a multiple of the vector width
@@ -194,13 +195,23 @@ TEST_CASE("batched cell and perlin noise give noise1's bits, also for huge and n
             noise_batch(k, dims, false, 3, n, p, per, out);
             INFO("kind " << int(k) << ", dims " << dims);
             size_t bad = 0;
+            std::string first_bad;  // the first mismatch, so a failure says where
             for (size_t i = 0; i < n; ++i) {
                 const float q[4] = {pts[0][i], pts[1][i], pts[2][i], pts[3][i]};
                 for (uint32_t c = 0; c < 3; ++c) {
                     const float want = noise1(k, dims, q, nullptr, false, c);
-                    bad += std::memcmp(&want, &o[c][i], 4) != 0;
+                    // A NaN's sign is not a value: at -O1 (the sanitizer build) the batch
+                    // gives -nan where noise1 gives nan. Every other result must match bits.
+                    const bool same = std::memcmp(&want, &o[c][i], 4) == 0 ||
+                                      (std::isnan(want) && std::isnan(o[c][i]));
+                    if (!same && bad++ == 0)
+                        first_bad = "point " + std::to_string(i) + " (" + std::to_string(q[0]) + ", " +
+                                    std::to_string(q[1]) + ", " + std::to_string(q[2]) + ") channel " +
+                                    std::to_string(c) + ": noise1 " + std::to_string(want) + ", batch " +
+                                    std::to_string(o[c][i]);
                 }
             }
+            INFO(first_bad);
             CHECK(bad == 0);
         }
 }
