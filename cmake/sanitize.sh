@@ -26,7 +26,8 @@ else
     case $d in bench|fuzz) continue ;; esac
     compgen -G "tests/$d/*.cpp" >/dev/null && targets+=("test_$d")
   done
-  cmake --build "$DIR" -j "$JOBS" --target "${targets[@]}"
+  # The CLI too: ctest's cli_* checks run the closure-lod binary.
+  cmake --build "$DIR" -j "$JOBS" --target "${targets[@]}" closure-lod
 fi
 export CLOSURE_LOD_NO_PROGRESS=1
 # Embree and TBB keep allocations alive until exit; leak checking reports those, not ours.

@@ -30,3 +30,7 @@ add_subdirectory(bench)
 if(CLOSURE_LOD_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# End-to-end checks of the closure-lod command itself.
+add_test(NAME cli_batch_texture_deps
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/batch_texture_deps.sh $<TARGET_FILE:closure-lod>)

@@ -6,6 +6,7 @@
 // and the outputs) are skipped.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -18,6 +19,7 @@
 #include "core/atomic_file.h"
 #include "emit/emit_osl.h"
 #include "emit/lobe_count.h"
+#include "eval/texture.h"
 #include "frontend/frontend.h"
 #include "pipeline/batch.h"
 #include "pipeline/content_hash.h"
@@ -72,6 +74,27 @@ bake::BakeOptions item_bake_options(const bake::BakeOptions& base, const BatchAr
 
 size_t count_lobes(const Material& m) { return emit::count_lobes(m, m.root); }
 
+// The texture files a material reads (texture() with a constant file name, resolved
+// against the roots the bake uses), so that an incremental run redoes a material whose
+// texture changed: its constant folds and its bakes depend on the texels.
+std::vector<std::string> texture_dependencies(const Material& m, const std::vector<std::string>& roots) {
+    std::vector<std::string> files;
+    for (TermId id = 0; id < m.size(); ++id) {
+        const Term& t = m.term(id);
+        if (t.op != Op::Call || t.fn() != Fn::Texture || t.nkids == 0) continue;
+        TermId name = m.kid(id, 0);
+        if (m.term(name).op != Op::Const || m.term(name).type != Type::String) continue;
+        std::string path, error;
+        if (eval::resolve_texture_path(m.const_str(name), roots, path, error) && fs::is_regular_file(path))
+            // Relative to the working directory like the shader's own path, so a report
+            // does not depend on where the tree was checked out.
+            files.push_back(fs::path(path).lexically_proximate(fs::current_path()).generic_string());
+    }
+    std::sort(files.begin(), files.end());
+    files.erase(std::unique(files.begin(), files.end()), files.end());
+    return files;
+}
+
 pipeline::MaterialOutcome process_one(const pipeline::BatchItem& item, const rw::RuleSet& rs, const BatchArgs& a,
                                       const bake::BakeOptions& bake_base) {
     pipeline::MaterialOutcome out;
@@ -88,6 +111,8 @@ pipeline::MaterialOutcome process_one(const pipeline::BatchItem& item, const rw:
         if (!out.error.empty() && out.error.back() == '\n') out.error.pop_back();
         return out;
     }
+    for (std::string& t : texture_dependencies(*m, item_bake_options(bake_base, a, item, sm).compile.texture_roots))
+        out.deps.push_back(std::move(t));
     size_t lobes_in = count_lobes(*m), terms_in = m->size();
     std::vector<std::string> approximated;
     size_t applied = 0;
