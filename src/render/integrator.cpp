@@ -139,6 +139,7 @@ Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 orig
             if (pdf_light > 0 && !is_black(le)) {
                 float pdf_bsdf;
                 Rgb f = bsdf.eval(wi, wl, &pdf_bsdf);
+                ctx.lobe_evals += bsdf.size();
                 if (!is_black(f)) {
                     Vec3 o = offset_origin(sp, wl), shadow_dir = wl;
                     float tmax = kInf;
@@ -166,6 +167,7 @@ Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 orig
         BsdfSample bs;
         float us = rng.next();
         Vec3 u(rng.next(), rng.next(), rng.next());
+        ctx.lobe_evals += bsdf.size();
         if (!bsdf.sample(wi, us, u, bs)) break;
         beta *= bs.weight;
         eta_path *= bs.eta;

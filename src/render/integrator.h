@@ -28,6 +28,7 @@ struct TraceContext {
     ShadeScratch scratch;
     Bsdf bsdf, light_bsdf, shadow_bsdf;
     uint64_t rays = 0;
+    uint64_t lobe_evals = 0;  // lobes evaluated by Bsdf::eval and Bsdf::sample (each visits every lobe)
     uint64_t guarded = 0;  // NaN / Inf / negative sample values replaced by 0
 };
 

@@ -69,6 +69,7 @@ ImageRgb render(const World& world, const RenderOptions& opt, RenderStats* stats
         stats->samples = uint64_t(x1 - x0) * uint64_t(y1 - y0) * uint64_t(spp);
         for (const TraceContext& c : contexts) {
             stats->rays += c.rays;
+            stats->lobe_evals += c.lobe_evals;
             stats->guarded += c.guarded;
         }
         for (size_t i = 0; i < scene.objects.size(); ++i) stats->nonfinite_args += world.plan(uint32_t(i)).nonfinite_count();

@@ -27,6 +27,7 @@ struct RenderStats {
     double seconds = 0;
     uint64_t samples = 0;
     uint64_t rays = 0;
+    uint64_t lobe_evals = 0;  // lobe evaluations by BSDF eval and sample, all threads
     uint64_t guarded = 0;  // sample values replaced because NaN, Inf or negative
     size_t nonfinite_args = 0;
     int threads = 0;

@@ -39,6 +39,7 @@ size_t reachable_terms(const Material& m) {
 struct Rendered {
     metrics::RgbImage a, b;  // two seeds
     double seconds = 0, ns_per_sample = 0;
+    double ns_per_lobe_eval = 0, lobe_evals_per_sample = 0;
 };
 
 // Renders `seeds` independent images (seed_base, seed_base + 1, ...); a is the first.
@@ -48,7 +49,7 @@ Rendered render_seeds(render::Scene& scene, const Material& mat, const TradeOpti
     render::World world(scene, eval::CompileOptions{});
     Rendered r;
     double thread_seconds = 0;
-    uint64_t samples = 0;
+    uint64_t samples = 0, lobe_evals = 0;
     for (int k = 0; k < seeds; ++k) {
         render::RenderOptions ro;
         ro.width = opt.width;
@@ -63,8 +64,13 @@ Rendered render_seeds(render::Scene& scene, const Material& mat, const TradeOpti
         r.seconds += st.seconds;
         thread_seconds += st.seconds * std::max(1, st.threads);
         samples += st.samples;
+        lobe_evals += st.lobe_evals;
     }
     r.ns_per_sample = samples ? thread_seconds * 1e9 / double(samples) : 0;
+    // Render time (tracing included) per lobe the BSDFs evaluated: what one more lobe
+    // costs in this scene. The count itself says how much shading work a sample does.
+    r.ns_per_lobe_eval = lobe_evals ? thread_seconds * 1e9 / double(lobe_evals) : 0;
+    r.lobe_evals_per_sample = samples ? double(lobe_evals) / double(samples) : 0;
     return r;
 }
 
@@ -138,6 +144,8 @@ MaterialTrade measure_material(const std::string& path, const std::vector<const 
             Rendered r = render_seeds(*scene, levels[i].second, opt, opt.spp, 1);
             lm.render_seconds = r.seconds;
             lm.ns_per_sample = r.ns_per_sample;
+            lm.ns_per_lobe_eval = r.ns_per_lobe_eval;
+            lm.lobe_evals_per_sample = r.lobe_evals_per_sample;
             if (i == 0) original_ns = r.ns_per_sample;
             lm.speedup = r.ns_per_sample > 0 ? original_ns / r.ns_per_sample : 1;
             metrics::BiasNoise bn = metrics::bias_and_noise(ref.a, ref.b, r.a, r.b);

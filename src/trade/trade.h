@@ -33,6 +33,8 @@ struct LevelMeasure {
     size_t terms = 0;             // terms reachable from the root
     double render_seconds = 0;    // at equal spp (both seeds)
     double ns_per_sample = 0;     // thread-seconds per camera sample
+    double ns_per_lobe_eval = 0;  // thread-seconds per lobe evaluation (render time / lobe evaluations)
+    double lobe_evals_per_sample = 0;  // lobes the BSDFs evaluated per camera sample
     double speedup = 1;           // original ns/sample over this level's
     double relmse = 0;            // of the mean images, noise included
     double relmse_bias = 0;       // noise-free estimate against the reference

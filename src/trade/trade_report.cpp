@@ -81,14 +81,16 @@ std::vector<LevelSummary> summarise_levels(const std::vector<MaterialTrade>& all
 
 std::string trade_csv(const std::vector<MaterialTrade>& all) {
     std::string s =
-        "material,level,normal_form,simplify_us,lobes,terms,render_s,ns_per_sample,speedup,relmse,relmse_bias,"
+        "material,level,normal_form,simplify_us,lobes,terms,render_s,ns_per_sample,ns_per_lobe_eval,lobe_evals_per_sample,"
+        "speedup,relmse,relmse_bias,"
         "bias_significant,flip_mean,equal_time_spp,equal_time_relmse,bake_status,bake_ms,bake_resolution,"
         "bake_textures,texture_bytes\n";
     for (const MaterialTrade& m : all)
         for (const LevelMeasure& l : m.levels)
-            s += fmt::format("{},{},{},{:.3f},{},{},{:.4f},{:.1f},{:.3f},{:.6g},{:.6g},{},{:.5f},{},{:.6g},{},{:.3f},{},{},{}\n",
+            s += fmt::format("{},{},{},{:.3f},{},{},{:.4f},{:.1f},{:.2f},{:.3f},{:.3f},{:.6g},{:.6g},{},{:.5f},{},{:.6g},{},{:.3f},{},{},{}\n",
                              csv_field(m.material), l.level, l.normal_form, l.simplify_us, l.lobes, l.terms,
-                             l.render_seconds, l.ns_per_sample, l.speedup, l.relmse, l.relmse_bias,
+                             l.render_seconds, l.ns_per_sample, l.ns_per_lobe_eval, l.lobe_evals_per_sample, l.speedup,
+                             l.relmse, l.relmse_bias,
                              l.bias_significant ? 1 : 0, l.flip_mean, l.equal_time_spp, l.equal_time_relmse,
                              csv_field(l.bake.status), l.bake.seconds * 1e3, l.bake.resolution, l.bake.textures,
                              l.bake.texture_bytes);
@@ -127,7 +129,8 @@ std::string trade_json(const std::vector<MaterialTrade>& all, const TradeOptions
         for (const LevelMeasure& l : m.levels)
             lv.push_back({{"level", l.level}, {"normal_form", l.normal_form}, {"simplify_us", l.simplify_us},
                           {"lobes", l.lobes}, {"terms", l.terms}, {"render_s", l.render_seconds},
-                          {"ns_per_sample", l.ns_per_sample}, {"speedup", l.speedup}, {"relmse", l.relmse},
+                          {"ns_per_sample", l.ns_per_sample}, {"ns_per_lobe_eval", l.ns_per_lobe_eval},
+                          {"lobe_evals_per_sample", l.lobe_evals_per_sample}, {"speedup", l.speedup}, {"relmse", l.relmse},
                           {"relmse_bias", l.relmse_bias}, {"bias_significant", l.bias_significant},
                           {"flip_mean", l.flip_mean}, {"equal_time_spp", l.equal_time_spp},
                           {"equal_time_relmse", l.equal_time_relmse},

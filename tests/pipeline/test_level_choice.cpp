@@ -122,6 +122,17 @@ TEST_CASE("measured: a gold conductor keeps a rich level for a small bound, diff
     REQUIRE(t.levels.size() == 4);
     CHECK(t.levels[0].level == "original");
     CHECK(t.levels[3].level == "diffuse");
+    // The tracer counts the lobes it evaluates: one lobe here, met by most camera
+    // samples (the sphere fills most of the film), evaluated for the light sample and
+    // for the BSDF sample at each vertex, so between 0.5 and 2 x max depth per sample.
+    for (const LevelMeasure& l : t.levels) {
+        INFO(l.level);
+        CHECK(l.lobes == 1);
+        CHECK(l.lobe_evals_per_sample > 0.5);
+        CHECK(l.lobe_evals_per_sample < 2 * 64);
+        CHECK(l.ns_per_lobe_eval > 0);
+        CHECK(l.ns_per_lobe_eval * l.lobe_evals_per_sample == Approx(l.ns_per_sample).epsilon(1e-6));
+    }
     // A mirror-like metal as a diffuse surface is far off; as metallic_roughness it is close.
     CHECK(t.levels[3].relmse_bias > 0.05);
     CHECK(t.levels[3].bias_significant);
