@@ -84,9 +84,15 @@ int bake_for_cli(Material& m, const SourceManager& sm, const std::string& file, 
         for (const std::string& n : bake::bakeable_arguments(m)) std::printf("%s\n", n.c_str());
         return kExitOk;
     }
-    try {
+    return run_bake_step([&] {
         const bake::BakeResult r = bake::bake_material(m, o, a.only);
         std::fputs(r.summary.report().c_str(), stderr);
+    });
+}
+
+int run_bake_step(const std::function<void()>& step) {
+    try {
+        step();
     } catch (const bake::BakeError& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return e.io() ? kExitFailure : kExitBadInput;

@@ -3,6 +3,7 @@
 // one set of flags, one translation to bake::BakeOptions, one way to run and report.
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,5 +42,10 @@ int make_bake_options(const Material& m, const SourceManager& sm, const std::str
 // The deterministic facts of a bake for a JSON report (no timings): resolution and
 // its reason, the textures written and the arguments folded to constants.
 nlohmann::ordered_json bake_summary_json(const bake::BakeSummary& b);
+
+// Runs one bake step and turns its failure into the CLI's exit code, printing it: a
+// BakeError about the material or the options is bad input (2), one about I/O and a
+// texture that fails while baking are failures (1). kExitOk when the step succeeds.
+int run_bake_step(const std::function<void()>& step);
 
 }  // namespace cl::cli

@@ -111,8 +111,8 @@ pipeline::MaterialOutcome process_one(const pipeline::BatchItem& item, const rw:
         if (!out.error.empty() && out.error.back() == '\n') out.error.pop_back();
         return out;
     }
-    for (std::string& t : texture_dependencies(*m, item_bake_options(bake_base, a, item, sm).compile.texture_roots))
-        out.deps.push_back(std::move(t));
+    const bake::BakeOptions bake_opt = item_bake_options(bake_base, a, item, sm);
+    for (std::string& t : texture_dependencies(*m, bake_opt.compile.texture_roots)) out.deps.push_back(std::move(t));
     size_t lobes_in = count_lobes(*m), terms_in = m->size();
     std::vector<std::string> approximated;
     size_t applied = 0;
@@ -120,7 +120,7 @@ pipeline::MaterialOutcome process_one(const pipeline::BatchItem& item, const rw:
     nlohmann::json bake_report;
     if (a.bake.given()) {
         try {
-            bake::BakeResult b = bake::bake_material(*m, item_bake_options(bake_base, a, item, sm), a.bake.only);
+            bake::BakeResult b = bake::bake_material(*m, bake_opt, a.bake.only);
             bake_report = bake_summary_json(b.summary);
             for (const bake::BakedTexture& t : b.summary.textures)
                 out.outputs.insert(out.outputs.end(), t.files.begin(), t.files.end());

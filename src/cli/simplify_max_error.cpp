@@ -84,15 +84,8 @@ int run_simplify_max_error(const std::string& file, const std::string& out, bool
     std::fputs(table.c_str(), stderr);
 
     if (bake_args.given()) {
-        try {
-            trade::bake_scene_level(level, bake_opt, bake_args.only);
-        } catch (const bake::BakeError& e) {
-            std::fprintf(stderr, "%s\n", e.what());
-            return e.io() ? kExitFailure : kExitBadInput;
-        } catch (const std::runtime_error& e) {  // a texture that fails while baking
-            std::fprintf(stderr, "%s\n", e.what());
-            return kExitFailure;
-        }
+        if (int rc = run_bake_step([&] { trade::bake_scene_level(level, bake_opt, bake_args.only); }); rc != kExitOk)
+            return rc;
         std::fprintf(stderr, "bake of %s:\n%s", t.levels[choice.chosen].level.c_str(), level.bake->report().c_str());
     }
     std::string osl = emit_osl(*level.material);

@@ -1,13 +1,28 @@
 #pragma once
-// Helpers shared by the eval tests: evaluate roots of a Material at given inputs.
+// Helpers shared by the eval tests: load a shader, evaluate roots of a Material at
+// given inputs.
+#include <catch2/catch.hpp>
+
 #include <array>
+#include <filesystem>
+#include <memory>
 #include <span>
 #include <vector>
 
 #include "algebra/material.h"
 #include "eval/evaluator.h"
+#include "frontend/frontend.h"
 
 namespace cl::test {
+
+// Loads a shader file; the test stops there, with the diagnostics, if it does not load.
+inline std::unique_ptr<Material> load_shader(const std::filesystem::path& file, SourceManager& sm) {
+    Diagnostics diag(sm);
+    auto m = load_shader_file(file.string(), sm, diag);
+    INFO(diag.format_all());
+    REQUIRE(m);
+    return m;
+}
 
 // out[root][channel][point]
 using Outputs = std::vector<std::array<std::vector<float>, 3>>;

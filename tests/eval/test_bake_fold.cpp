@@ -18,6 +18,7 @@
 #include "bake/half_rows.h"
 #include "bake/material_bake.h"
 #include "emit/emit_osl.h"
+#include "eval_test_util.h"
 #include "frontend/frontend.h"
 
 using namespace cl;
@@ -40,14 +41,6 @@ const char* kShader = R"(surface flatbake()
     Ci = color(k, 0.5 * k, 0.125) * diffuse(N) + 0.2 * microfacet("ggx", N, 0.2 + 0.5 * u, 1.5, 0);
 }
 )";
-
-std::unique_ptr<Material> load(const fs::path& file, SourceManager& sm) {
-    Diagnostics diag(sm);
-    auto m = load_shader_file(file.string(), sm, diag);
-    INFO(diag.format_all());
-    REQUIRE(m);
-    return m;
-}
 
 bake::BakeOptions options(const fs::path& dir, const SourceManager& sm, int res) {
     bake::BakeOptions o;
@@ -103,7 +96,7 @@ TEST_CASE("a baked texture that comes out constant becomes a constant, in the OS
     const fs::path dir = fresh_dir("flat");
     { std::ofstream(dir / "flatbake.osl") << kShader; }
     SourceManager sm;
-    auto m = load(dir / "flatbake.osl", sm);
+    auto m = test::load_shader(dir / "flatbake.osl", sm);
     bake::BakeResult r = bake::bake_material(*m, options(dir, sm, 64));
     INFO(r.summary.report());
     // The roughness varies: one texture. The weight folds: no file for it.
@@ -133,7 +126,7 @@ TEST_CASE("a 1x1 bake is not folded to a constant", "[bake][fold]") {
     const fs::path dir = fresh_dir("varying");
     { std::ofstream(dir / "flatbake.osl") << kShader; }
     SourceManager sm;
-    auto m = load(dir / "flatbake.osl", sm);
+    auto m = test::load_shader(dir / "flatbake.osl", sm);
     // 1x1: a single texel says nothing about the variation, both are textures.
     bake::BakeResult one = bake::bake_material(*m, options(dir, sm, 1));
     CHECK(one.summary.textures.size() == 2);
@@ -144,7 +137,7 @@ TEST_CASE("a resolution over the cap is refused at the argument's file:line:col"
     const fs::path dir = fresh_dir("cap");
     { std::ofstream(dir / "flatbake.osl") << kShader; }
     SourceManager sm;
-    auto m = load(dir / "flatbake.osl", sm);
+    auto m = test::load_shader(dir / "flatbake.osl", sm);
     std::string msg;
     try {
         bake::bake_material(*m, options(dir, sm, 16384));

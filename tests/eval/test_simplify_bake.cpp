@@ -57,14 +57,6 @@ surface tiles(color tint = color(0.9, 0.8, 0.7))
 }
 )";
 
-std::unique_ptr<Material> load(const fs::path& file, SourceManager& sm) {
-    Diagnostics diag(sm);
-    auto m = load_shader_file(file.string(), sm, diag);
-    INFO(diag.format_all());
-    REQUIRE(m);
-    return m;
-}
-
 // Every numeric closure argument of m, by the names the baker gives them.
 std::map<std::string, TermId> closure_arguments(const Material& m) {
     std::map<std::string, TermId> f;
@@ -87,7 +79,7 @@ TEST_CASE("simplify --bake: the baked simplified material re-parses and matches 
     Diagnostics diag(sm);
     auto rs = rw::load_rule_set(rw::rules_path_for_target("metallic_roughness"), sm, diag);
     REQUIRE(rs);
-    auto m = load(dir / "tiles.osl", sm);
+    auto m = test::load_shader(dir / "tiles.osl", sm);
     rw::RewriteResult simplified = rw::rewrite(*m, *rs);
     REQUIRE(simplified.form.state >= 0);
 
@@ -124,7 +116,7 @@ TEST_CASE("simplify --bake: the baked simplified material re-parses and matches 
     CHECK(osl.find("\"flat.exr\"") == std::string::npos);
     CHECK(osl.find("noise") == std::string::npos);
     { std::ofstream(dir / "out" / "tiles_baked.osl") << osl; }
-    auto back = load(dir / "out" / "tiles_baked.osl", sm);
+    auto back = test::load_shader(dir / "out" / "tiles_baked.osl", sm);
     rw::RewriteResult again = rw::rewrite(*back, *rs);
     CHECK(again.form.name == simplified.form.name);
 
