@@ -25,19 +25,21 @@ const char* op_name(Op op) {
 
 namespace {
 
-inline uint64_t mix64(uint64_t h, uint64_t v) {
-    h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-    return h;
-}
-
 inline uint32_t fbits(float f) { return std::bit_cast<uint32_t>(f); }
 
+// Multiply-xor hashing of the identity, 64 bits at a time: interning runs for nearly
+// every step of a rewrite, and a multiply per word is the cheapest mixing that still
+// spreads the bits (the final fold moves the high bits down into the table index).
+inline uint64_t mix_word(uint64_t h, uint64_t v) { return (h ^ v) * 0x9e3779b97f4a7c15ull; }
+
 uint64_t hash_key(Op op, Type type, int32_t ival, const float f[3], std::span<const TermId> kids) {
-    uint64_t h = (uint64_t(op) << 8) | uint64_t(type);
-    h = mix64(h, uint32_t(ival));
-    h = mix64(h, (uint64_t(fbits(f[0])) << 32) | fbits(f[1]));
-    h = mix64(h, fbits(f[2]));
-    for (TermId k : kids) h = mix64(h, k);
+    uint64_t h = mix_word(0x243f6a8885a308d3ull,
+                          uint64_t(op) | (uint64_t(type) << 8) | (uint64_t(kids.size()) << 16) | (uint64_t(uint32_t(ival)) << 32));
+    h = mix_word(h, (uint64_t(fbits(f[0])) << 32) | fbits(f[1]));
+    h = mix_word(h, fbits(f[2]));
+    size_t i = 0;
+    for (; i + 1 < kids.size(); i += 2) h = mix_word(h, (uint64_t(kids[i]) << 32) | kids[i + 1]);
+    if (i < kids.size()) h = mix_word(h, kids[i]);
     h ^= h >> 29;
     h *= 0xbf58476d1ce4e5b9ull;
     h ^= h >> 32;

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <numeric>
 #include <optional>
 #include <set>
 
@@ -19,6 +20,7 @@
 #include "bake/uv_mesh.h"
 #include "core/progress.h"
 #include "eval/color.h"
+#include "eval/huge_pages.h"
 #include "eval/partial_eval.h"
 
 namespace cl::bake {
@@ -161,13 +163,35 @@ struct RowSummary {
     size_t n = 0;
 };
 
-// The per-channel range and sum of n values (one pass, vectorised).
-void range_sum(const float* x, size_t n, float& lo, float& hi, double& sum) {
-    float l = x[0], h = x[0];
-    double s = 0;
-    for (size_t i = 0; i < n; ++i) l = std::min(l, x[i]), h = std::max(h, x[i]);
-    for (size_t i = 0; i < n; ++i) s += double(x[i]);
-    lo = l, hi = h, sum = s;
+// The per-channel range and sum of n values of nc channels. The range runs over
+// eight independent lanes, so that it vectorises (min and max do not depend on the
+// order for values that are never NaN, as the evaluator's are not); the sums stay
+// sequential in double, one chain per channel in the same loop, so that they are
+// the same bits as a plain loop and the folded mean does not change.
+void range_sum(const float* const* x, int nc, size_t n, float* lo, float* hi, double* sum) {
+    constexpr size_t kLanes = 8;
+    for (int c = 0; c < nc; ++c) {
+        const float* __restrict v = x[c];
+        float l[kLanes], h[kLanes];
+        for (size_t j = 0; j < kLanes; ++j) l[j] = h[j] = v[0];
+        size_t i = 0;
+        for (; i + kLanes <= n; i += kLanes)
+            for (size_t j = 0; j < kLanes; ++j) {
+                const float e = v[i + j];
+                l[j] = e < l[j] ? e : l[j];
+                h[j] = h[j] < e ? e : h[j];
+            }
+        for (; i < n; ++i) l[0] = std::min(l[0], v[i]), h[0] = std::max(h[0], v[i]);
+        lo[c] = *std::min_element(l, l + kLanes), hi[c] = *std::max_element(h, h + kLanes);
+    }
+    double s[3] = {0, 0, 0};
+    if (nc == 3) {
+        for (size_t i = 0; i < n; ++i) s[0] += double(x[0][i]), s[1] += double(x[1][i]), s[2] += double(x[2][i]);
+    } else {
+        for (int c = 0; c < nc; ++c)
+            for (size_t i = 0; i < n; ++i) s[c] += double(x[c][i]);
+    }
+    for (int c = 0; c < nc; ++c) sum[c] = s[c];
 }
 
 }  // namespace
@@ -309,10 +333,18 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
             BakedImage img;
             img.width = img.height = res, img.channels = jobs[j].channels;
             const size_t n = size_t(res) * res * size_t(img.channels);
-            if (half_rows) img.half.reset(new uint16_t[n]);  // every texel is written below
+            if (half_rows) {
+                img.half.reset(new uint16_t[n]);  // every texel is written below
+                eval::advise_huge_pages(img.half.get(), n * sizeof(uint16_t));
+            }
             else img.px.assign(n, 0.0f);
             images[j].push_back(std::move(img));
         }
+        // Without a mesh and with one sample per texel the lanes of a row are its texel
+        // centres, and their u is the same for every row: computed once per tile.
+        const bool plain_rows = spt == 1 && !cov && !need_geometry;
+        std::vector<float> row_u(plain_rows ? size_t(res) : 0);
+        for (size_t x = 0; x < row_u.size(); ++x) row_u[x] = ou + eval::texel_center(int(x), res);
         // Evaluates the rows of the tile for the jobs in `active`; the first pass also
         // counts non-finite values and advances the progress bar.
         auto run_tile = [&](const std::vector<uint8_t>& active, bool first) {
@@ -336,7 +368,12 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
                 for (int y = rows.begin(); y < rows.end(); ++y) {
                     // Lanes: the covered texels of the row, spt samples each.
                     size_t nt = 0, lane = 0;
-                    for (int x = 0; x < res; ++x) {
+                    if (plain_rows) {  // every texel once at its centre: u is the same for every row
+                        nt = lane = size_t(res);
+                        std::fill_n(rs.v.data(), res, ov + eval::texel_center(y, res));
+                        std::iota(rs.texel.begin(), rs.texel.begin() + res, 0);
+                    }
+                    for (int x = 0; x < res && !plain_rows; ++x) {
                         int32_t tri = cov ? cov->tri[size_t(y) * res + x] : 0;
                         if (tri < 0) continue;
                         rs.texel[nt++] = x;
@@ -369,7 +406,7 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
                     if (lane > 0) {
                         eval::Inputs in;
                         in.n = lane;
-                        in.u = rs.u.data(), in.v = rs.v.data();
+                        in.u = plain_rows ? row_u.data() : rs.u.data(), in.v = rs.v.data();
                         if (need_geometry)
                             for (int c = 0; c < 3; ++c) {
                                 in.P[c] = rs.P[c].data(), in.N[c] = rs.N[c].data(), in.I[c] = rs.I[c].data();
@@ -407,7 +444,7 @@ BakeResult bake(Material& m, const std::vector<BakeTarget>& targets, const BakeO
                             RowSummary& rsum = rowsum[j][size_t(y)];
                             rsum = RowSummary{};
                             rsum.n = nt;
-                            for (int c = 0; c < nc; ++c) range_sum(vals[c], nt, rsum.lo[c], rsum.hi[c], rsum.sum[c]);
+                            if (nt > 0) range_sum(vals, nc, nt, rsum.lo, rsum.hi, rsum.sum);
                             if (!img.px.empty()) {
                                 float* row = img.px.data() + size_t(y) * res * nc;
                                 for (int c = 0; c < nc; ++c)

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <stdexcept>
@@ -48,18 +49,44 @@ ValueStats scan(const std::vector<float>& px) {
 }  // namespace
 
 void ValueStats::add(const float* x, size_t n) {
-    // Counts as selects (no branches), so that the loop vectorises.
+    // Counts as selects (no branches), and the maximum over eight independent lanes
+    // (max does not depend on the order), so that the loop vectorises. Chunks keep the
+    // 32-bit lane counters from overflowing.
+    constexpr size_t kLanes = 8, kChunk = size_t(1) << 24;
     float mx = max_abs;
     size_t nz = 0, tn = 0, mk = 0, ov = 0;
-    for (size_t i = 0; i < n; ++i) {
-        const float v = x[i];
-        const bool m = is_marker(v);
-        const float a = std::fabs(v);
-        mx = std::max(mx, m ? 0.0f : a);
-        nz += !m && a > 0;
-        tn += !m && a > 0 && a < kHalfMinNormal;
-        ov += !m && a > kHalfMax;
-        mk += m;
+    for (size_t c0 = 0; c0 < n; c0 += kChunk) {
+        const size_t c1 = std::min(n, c0 + kChunk);
+        float lmx[kLanes];
+        uint32_t lnz[kLanes] = {}, ltn[kLanes] = {}, lmk[kLanes] = {}, lov[kLanes] = {};
+        for (size_t j = 0; j < kLanes; ++j) lmx[j] = mx;
+        size_t i = c0;
+        for (; i + kLanes <= c1; i += kLanes)
+            for (size_t j = 0; j < kLanes; ++j) {
+                const float v = x[i + j];
+                const bool m = is_marker(v);
+                const float a = std::fabs(v);
+                const float cand = m ? 0.0f : a;
+                lmx[j] = lmx[j] < cand ? cand : lmx[j];
+                lnz[j] += !m && a > 0;
+                ltn[j] += !m && a > 0 && a < kHalfMinNormal;
+                lov[j] += !m && a > kHalfMax;
+                lmk[j] += m;
+            }
+        for (; i < c1; ++i) {
+            const float v = x[i];
+            const bool m = is_marker(v);
+            const float a = std::fabs(v);
+            mx = std::max(mx, m ? 0.0f : a);
+            nz += !m && a > 0;
+            tn += !m && a > 0 && a < kHalfMinNormal;
+            ov += !m && a > kHalfMax;
+            mk += m;
+        }
+        for (size_t j = 0; j < kLanes; ++j) {
+            mx = std::max(mx, lmx[j]);
+            nz += lnz[j], tn += ltn[j], mk += lmk[j], ov += lov[j];
+        }
     }
     max_abs = mx, nonzero += nz, tiny += tn, markers += mk, over_half += ov;
 }

@@ -64,6 +64,8 @@ public:
             }
         }
         fuse_mul_add();
+        fuse_mul_mul_add();
+        fuse_stores();
         allocate();
     }
 
@@ -592,6 +594,75 @@ private:
         code_ = std::move(kept);
     }
 
+    // MulAdd(a, b, Mul(c, e)) -> MulMulAdd(a, b, c, e) when the product has no other
+    // use: a weighted sum of two values in one pass (the same roundings).
+    void fuse_mul_mul_add() {
+        std::vector<uint32_t> uses(vregs_.size(), 0);
+        std::vector<int64_t> producer(vregs_.size(), -1);
+        for (size_t k = 0; k < code_.size(); ++k) {
+            for (uint32_t s : code_[k].s) ++uses[s];
+            for (uint32_t d : code_[k].d)
+                if (d != 0) producer[d] = int64_t(k);
+        }
+        std::vector<uint8_t> dead(code_.size(), 0);
+        bool any = false;
+        for (Instr& ma : code_) {
+            if (ma.op != uint16_t(Opc::MulAdd)) continue;
+            const uint32_t x = ma.s[2];
+            if (vregs_[x].kind != VKind::Temp || uses[x] != 1 || producer[x] < 0) continue;
+            const size_t k = size_t(producer[x]);
+            const Instr& mul = code_[k];
+            if (dead[k] || mul.op != uint16_t(Fn::Mul) || mul.nargs != 2) continue;
+            ma.op = uint16_t(Opc::MulMulAdd);
+            ma.nargs = 4;
+            ma.s[2] = mul.s[0], ma.s[3] = mul.s[1];
+            dead[k] = 1;
+            any = true;
+        }
+        if (!any) return;
+        std::vector<Instr> kept;
+        kept.reserve(code_.size());
+        for (size_t k = 0; k < code_.size(); ++k)
+            if (!dead[k]) kept.push_back(code_[k]);
+        code_ = std::move(kept);
+    }
+
+    // A scalar op whose result only a Store reads writes the output itself, and the
+    // Store only checks it (one pass over the lanes instead of two).
+    void fuse_stores() {
+        std::vector<uint32_t> uses(vregs_.size(), 0);
+        std::vector<int64_t> producer(vregs_.size(), -1);
+        for (size_t k = 0; k < code_.size(); ++k) {
+            for (uint32_t s : code_[k].s) ++uses[s];
+            for (uint32_t d : code_[k].d)
+                if (d != 0) producer[d] = int64_t(k);
+        }
+        for (Instr& st : code_) {
+            if (st.op != uint16_t(Opc::Store)) continue;
+            const uint32_t x = st.s[0];
+            if (vregs_[x].kind != VKind::Temp || uses[x] != 1 || producer[x] < 0) continue;
+            Instr& prod = code_[size_t(producer[x])];
+            const bool scalar =
+                prod.op < kFnEnd || prod.op == uint16_t(Opc::MulAdd) || prod.op == uint16_t(Opc::MulMulAdd);
+            if (!scalar || prod.aux != 0) continue;
+            prod.aux = st.aux + 1;
+            st.op = uint16_t(Opc::StoreInPlace);
+        }
+    }
+
+    // Bit j of konst: source j holds one value in every lane (see program.h).
+    void mark_constant_sources() {
+        const uint32_t cbase = p_.temps, ibase = p_.input_base();
+        auto uniform = [&](uint32_t r) {
+            return (r >= cbase && r < ibase) || r == ibase + kInZero || r == ibase + kInOne || r == ibase + kInTime;
+        };
+        for (Instr& in : p_.code) {
+            in.konst = 0;
+            for (uint32_t j = 0; j < 12; ++j)
+                if (uniform(in.s[j])) in.konst |= 1u << j;
+        }
+    }
+
     // ---- register allocation -----------------------------------------------------
     // Linear scan over the instruction list: a temp's register is free after its
     // last use. Destinations are allocated before sources are released, so an
@@ -646,6 +717,7 @@ private:
         }
         p_.code = std::move(code_);
         p_.texture_where = std::move(tex_where_);
+        mark_constant_sources();
     }
 
     const Material& m_;

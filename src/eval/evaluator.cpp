@@ -12,6 +12,8 @@
 // sqrt) under -ftrapping-math. Nothing here reads floating-point exception flags and
 // the option changes no value, so it is off for this file (before the includes, so
 // that the kernels inlined here carry the same options).
+// Output writes: a result whose only use is an output is written there by its
+// producer (compile.cpp), so the caller's output arrays must not overlap its inputs.
 #pragma GCC optimize("no-trapping-math")
 #include <fmt/format.h>
 
@@ -43,18 +45,55 @@ inline void map3(Ptr d, CPtr a, CPtr b, CPtr c, size_t n, F f) {
     for (size_t i = 0; i < n; ++i) d[i] = f(a[i], b[i], c[i]);
 }
 
+// Which sources of an instruction hold one value in every lane (constants and the
+// uniform inputs): bit j for source j. A constant operand is then read once into a
+// register instead of once per lane, which saves a load stream per instruction.
+using ConstMask = uint32_t;
+
+// Binary and ternary maps that specialise on constant operands. The operations and
+// their order are the same in every variant, so the values are too.
+template <class F>
+inline void bin(Ptr d, CPtr a, CPtr b, ConstMask cm, size_t n, F f) {
+    if (cm & 2u) {
+        const float y = b[0];
+        for (size_t i = 0; i < n; ++i) d[i] = f(a[i], y);
+    } else if (cm & 1u) {
+        const float x = a[0];
+        for (size_t i = 0; i < n; ++i) d[i] = f(x, b[i]);
+    } else {
+        map2(d, a, b, n, f);
+    }
+}
+template <class F>
+inline void tern(Ptr d, CPtr a, CPtr b, CPtr c, ConstMask cm, size_t n, F f) {
+    if ((cm & 6u) == 6u) {  // clamp(x, lo, hi), smoothstep-like with constant edges last
+        const float y = b[0], z = c[0];
+        for (size_t i = 0; i < n; ++i) d[i] = f(a[i], y, z);
+    } else if ((cm & 3u) == 3u) {  // mix(A, B, t), smoothstep(e0, e1, x)
+        const float x = a[0], y = b[0];
+        for (size_t i = 0; i < n; ++i) d[i] = f(x, y, c[i]);
+    } else if (cm & 2u) {  // a * k + c
+        const float y = b[0];
+        for (size_t i = 0; i < n; ++i) d[i] = f(a[i], y, c[i]);
+    } else {
+        map3(d, a, b, c, n, f);
+    }
+}
+
 // Scalar built-ins (opcode < kFnEnd).
-void run_scalar(Fn fn, uint16_t nargs, float* const* R, const Instr& in, size_t n) {
-    Ptr d = R[in.d[0]];
+// dst: the destination (a register, or the output a Store would copy it to); cm: the
+// constant sources.
+void run_scalar(Fn fn, uint16_t nargs, float* const* R, const Instr& in, size_t n, float* dst, ConstMask cm) {
+    Ptr d = dst;
     CPtr a = R[in.s[0]];
     CPtr b = R[in.s[1]];
     CPtr c = R[in.s[2]];
 #define CL_U(F, K) \
     case Fn::F: map1(d, a, n, [](float x) { return k::K(x); }); return;
 #define CL_B(F, K) \
-    case Fn::F: map2(d, a, b, n, [](float x, float y) { return k::K(x, y); }); return;
+    case Fn::F: bin(d, a, b, cm, n, [](float x, float y) { return k::K(x, y); }); return;
 #define CL_T(F, K) \
-    case Fn::F: map3(d, a, b, c, n, [](float x, float y, float z) { return k::K(x, y, z); }); return;
+    case Fn::F: tern(d, a, b, c, cm, n, [](float x, float y, float z) { return k::K(x, y, z); }); return;
     switch (fn) {
         CL_U(Neg, neg)
         CL_B(Add, add)
@@ -86,7 +125,7 @@ void run_scalar(Fn fn, uint16_t nargs, float* const* R, const Instr& in, size_t 
         CL_U(Exp2, exp2_)
         CL_U(Expm1, expm1_)
         case Fn::Log:
-            if (nargs == 2) map2(d, a, b, n, [](float x, float y) { return k::logb_(x, y); });
+            if (nargs == 2) bin(d, a, b, cm, n, [](float x, float y) { return k::logb_(x, y); });
             else map1(d, a, n, [](float x) { return k::log_(x); });
             return;
         CL_U(Log2, log2_)
@@ -119,7 +158,7 @@ void run_scalar(Fn fn, uint16_t nargs, float* const* R, const Instr& in, size_t 
         CL_U(Degrees, degrees)
         case Fn::Hypot:
             if (nargs == 3) map3(d, a, b, c, n, [](float x, float y, float z) { return k::hypot3(x, y, z); });
-            else map2(d, a, b, n, [](float x, float y) { return k::hypot2(x, y); });
+            else bin(d, a, b, cm, n, [](float x, float y) { return k::hypot2(x, y); });
             return;
         CL_U(Erf, erf_)
         CL_U(Erfc, erfc_)
@@ -137,6 +176,38 @@ void run_scalar(Fn fn, uint16_t nargs, float* const* R, const Instr& in, size_t 
 #undef CL_U
 #undef CL_B
 #undef CL_T
+}
+
+// Whether none of the n values is NaN or Inf (all exponent bits set), on the bits
+// with an OR reduction so that the loop vectorises; copies them to d first unless d
+// is x (a Store whose producer wrote the output itself).
+inline bool all_finite(const float* x, float* d, size_t n) {
+    const uint32_t* b = reinterpret_cast<const uint32_t*>(x);
+    uint32_t any = 0;
+    if (d == x) {
+        for (size_t i = 0; i < n; ++i) any |= uint32_t((b[i] & 0x7f800000u) == 0x7f800000u);
+    } else {
+        uint32_t* __restrict db = reinterpret_cast<uint32_t*>(d);
+        for (size_t i = 0; i < n; ++i) {
+            db[i] = b[i];
+            any |= uint32_t((b[i] & 0x7f800000u) == 0x7f800000u);
+        }
+    }
+    return any == 0;
+}
+
+// NaN -> 0, +-Inf -> +-FLT_MAX in place (the contract of evaluator.h); returns how
+// many values were replaced.
+size_t scrub(float* x, size_t n) {
+    uint32_t* b = reinterpret_cast<uint32_t*>(x);
+    size_t bad = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const uint32_t v = b[i];
+        if ((v & 0x7f800000u) != 0x7f800000u) continue;
+        b[i] = (v & 0x007fffffu) != 0 ? 0u : ((v & 0x80000000u) | 0x7f7fffffu);
+        ++bad;
+    }
+    return bad;
 }
 
 inline k::V3 load3(float* const* R, const uint32_t* s, size_t i) { return {R[s[0]][i], R[s[1]][i], R[s[2]][i]}; }
@@ -221,6 +292,11 @@ bool texture_direct(const TextureOpDesc& td, DirectTexture& dt, const Instr& ins
         float* own = temps + size_t(ins.d[c]) * kBatch;
         if (src < pl.channels) {
             R[ins.d[c]] = const_cast<float*>(pl.plane[src] + off);
+            // The next batch usually reads the texels right after these (the rest of
+            // the row, or the next row): fetching them now, a cache line (16 texels)
+            // at a time, overlaps that memory traffic with this batch's arithmetic.
+            const size_t total = size_t(pl.width) * size_t(pl.height);
+            for (size_t q = off + n; q < std::min(total, off + 2 * n); q += 16) __builtin_prefetch(pl.plane[src] + q);
         } else {
             std::fill_n(own, n, td.opt.fill);
             R[ins.d[c]] = own;
@@ -248,9 +324,13 @@ CL_AVX2_CLONES void run_batch(BatchContext& ctx, float** Rm, size_t n) {
     const Program::Impl& p = ctx.p;
     float* const* R = Rm;
     TexelMemo memo;
+    // The destination of a scalar op: its register, or the output it was fused with.
+    auto dest = [&](const Instr& ins) {
+        return ins.aux ? ctx.out[(ins.aux - 1) / 3][(ins.aux - 1) % 3] + ctx.off : R[ins.d[0]];
+    };
     for (const Instr& ins : p.code) {
         if (ins.op < kFnEnd) {
-            run_scalar(static_cast<Fn>(ins.op), ins.nargs, R, ins, n);
+            run_scalar(static_cast<Fn>(ins.op), ins.nargs, R, ins, n, dest(ins), ins.konst);
             continue;
         }
         switch (static_cast<Opc>(ins.op)) {
@@ -356,30 +436,33 @@ CL_AVX2_CLONES void run_batch(BatchContext& ctx, float** Rm, size_t n) {
                 break;
             }
             case Opc::MulAdd:
-                map3(R[ins.d[0]], R[ins.s[0]], R[ins.s[1]], R[ins.s[2]], n,
+                tern(dest(ins), R[ins.s[0]], R[ins.s[1]], R[ins.s[2]], ins.konst, n,
                      [](float a, float b, float c) { return k::add(k::mul(a, b), c); });
                 break;
-            case Opc::Store: {
-                const size_t root = ins.aux / 3, ch = ins.aux % 3;
-                Ptr d = ctx.out[root][ch] + ctx.off;
-                CPtr a = R[ins.s[0]];
-                size_t bad = 0;
-                // NaN -> 0, +-Inf -> +-FLT_MAX (the contract of evaluator.h), on the
-                // bits with integer selects so that the loop vectorises.
-                const uint32_t* ab = reinterpret_cast<const uint32_t*>(a);
-                uint32_t* db = reinterpret_cast<uint32_t*>(d);
-                uint32_t nbad = 0;
-                for (size_t i = 0; i < n; ++i) {
-                    uint32_t b = ab[i];
-                    uint32_t nonfinite = (b & 0x7f800000u) == 0x7f800000u;
-                    uint32_t nan = nonfinite & ((b & 0x007fffffu) != 0);
-                    uint32_t repl = nan ? 0u : ((b & 0x80000000u) | 0x7f7fffffu);
-                    db[i] = nonfinite ? repl : b;
-                    nbad += nonfinite;
+            case Opc::MulMulAdd: {
+                Ptr d = dest(ins);
+                CPtr a = R[ins.s[0]], b = R[ins.s[1]], c = R[ins.s[2]], e = R[ins.s[3]];
+                if ((ins.konst & 0xau) == 0xau) {  // a weighted sum: a * wb + c * we
+                    const float wb = b[0], we = e[0];
+                    for (size_t i = 0; i < n; ++i) d[i] = k::add(k::mul(a[i], wb), k::mul(c[i], we));
+                } else {
+                    for (size_t i = 0; i < n; ++i) d[i] = k::add(k::mul(a[i], b[i]), k::mul(c[i], e[i]));
                 }
-                bad = nbad;
-                ctx.nonfinite += bad;
-                ctx.per_root[root] += bad;
+                break;
+            }
+            case Opc::Store:
+            case Opc::StoreInPlace: {
+                const size_t root = ins.aux / 3, ch = ins.aux % 3;
+                float* d = ctx.out[root][ch] + ctx.off;
+                // Copy (unless the producer wrote the output itself) and look for
+                // non-finite values in the same pass; only a batch that has one pays
+                // for the scrub.
+                const float* src = static_cast<Opc>(ins.op) == Opc::Store ? R[ins.s[0]] : d;
+                if (!all_finite(src, d, n)) {
+                    const size_t bad = scrub(d, n);
+                    ctx.nonfinite += bad;
+                    ctx.per_root[root] += bad;
+                }
                 break;
             }
         }

@@ -77,7 +77,9 @@ public:
     // Evaluates all roots at in.n points. out[i][c] points to in.n floats for
     // channel c of root i (c < root_channels(i)). Inputs larger than the internal
     // batch size are processed in chunks. Results are never NaN: NaN becomes 0 and
-    // +-Inf is clamped to +-FLT_MAX, counted in nonfinite_count().
+    // +-Inf is clamped to +-FLT_MAX, counted in nonfinite_count(). The output arrays
+    // must not overlap the input arrays (outputs may be written before the last
+    // input is read).
     void run(const Program& p, const Inputs& in, std::span<float* const[3]> out);
     size_t nonfinite_count() const { return nonfinite_; }
     // The same, per root of the last program run (0 for a root never run).

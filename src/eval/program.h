@@ -35,6 +35,8 @@ enum class Opc : uint16_t {
     Environment, // aux = index into texture_ops
     Store,       // out[aux] channel imm = a, with NaN/Inf scrub
     MulAdd,      // d = a * b + c: a Mul whose only use is an Add, fused (same rounding)
+    StoreInPlace,  // out[aux] channel imm was written by its producer: NaN/Inf scrub in place
+    MulMulAdd,     // d = a * b + c * e (s[0..3]): a MulAdd whose addend is a Mul used only there
 };
 constexpr uint16_t kFnEnd = static_cast<uint16_t>(Fn::Count);
 
@@ -43,10 +45,16 @@ constexpr uint16_t kFnEnd = static_cast<uint16_t>(Fn::Count);
 // on the direct path the evaluator can point them at the resident texels instead of
 // copying (read-only: no other instruction writes them). Each instruction names up to three destination
 // lanes and twelve sources (four triples); unused ones are 0.
+//
+// A scalar op (opcode < kFnEnd, MulAdd or MulMulAdd) whose only use is a Store writes the
+// output directly: its aux is then the output slot + 1 (root * 3 + channel + 1), and
+// the Store becomes a StoreInPlace. konst has bit j set when source j is the same
+// in every lane (a constant, or a uniform input), so that the loop reads it once.
 struct Instr {
     uint16_t op;
     uint16_t nargs = 0;  // scalar ops: arity
     uint32_t aux = 0;
+    uint32_t konst = 0;
     uint32_t d[3] = {0, 0, 0};
     uint32_t s[12] = {};
 };

@@ -13,8 +13,11 @@
 #include <mutex>
 #include <unordered_map>
 
+#include "eval/clones.h"
 #include "eval/color.h"
 #include "eval/evaluator.h"
+#include "eval/exr_planes.h"
+#include "eval/huge_pages.h"
 
 namespace cl::eval {
 
@@ -150,16 +153,21 @@ struct TextureCache::Impl {
             e.resident_tried = true;
             constexpr size_t kMaxResidentTexels = size_t(1) << 26;  // 64 Mtexels: 768 MB of float RGB at most
             if (e.info.full_window && npix > 0 && npix <= kMaxResidentTexels) {
-                // Scanline files are decoded a band of rows at a time and split into
+                // OpenEXR files decode straight into the planes (exr_planes.h). Other
+                // scanline files are decoded a band of rows at a time and split into
                 // planes while the band is in cache (no full-size interleaved copy);
                 // tiled ones (MIP-mapped textures) are read whole.
                 auto in = OIIO::ImageInput::open(e.info.path);
                 const int w = e.info.width, h = e.info.height;
-                const int band_rows = in && in->spec().tile_width == 0 ? 128 : h;
-                std::vector<float> band(size_t(w) * size_t(band_rows) * size_t(nc));
                 std::unique_ptr<float[]> planes(new float[npix * size_t(nc)]);
+                advise_huge_pages(planes.get(), npix * size_t(nc) * sizeof(float));
+                const bool exr = in && std::string(in->format_name()) == "openexr" &&
+                                 in->spec().channelnames.size() == size_t(nc) &&
+                                 read_exr_planes(e.info.path, in->spec().channelnames, w, h, planes.get());
+                const int band_rows = exr ? 0 : in && in->spec().tile_width == 0 ? 128 : h;
+                std::vector<float> band(size_t(w) * size_t(band_rows) * size_t(nc));
                 bool ok = in != nullptr;
-                for (int y0 = 0; ok && y0 < h; y0 += band_rows) {
+                for (int y0 = 0; ok && !exr && y0 < h; y0 += band_rows) {
                     const int y1 = std::min(h, y0 + band_rows);
                     ok = band_rows == h ? in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, band.data())
                                         : in->read_scanlines(0, 0, y0, y1, 0, 0, nc, OIIO::TypeDesc::FLOAT, band.data());
@@ -258,28 +266,36 @@ bool TextureCache::direct_allowed(const TextureOptions& o, bool has_derivs) {
     return !has_derivs && o.sblur == 0 && o.tblur == 0 && (o.interp == Interp::Linear || o.interp == Interp::Closest);
 }
 
+namespace {
+
+// The lanes of texel_exact: nonzero unless s[i] * fw - 0.5 is x0 + i and t[i] is t[0]
+// for every lane. Bitwise comparison: integer compares vectorise, float ones with
+// their NaN rules do not; both sides are non-negative, so equal bits mean equal
+// values. Built for AVX2 too (clones.h): this runs once per batch of every direct
+// texture lookup. Not inlined: inside a larger function GCC gives up vectorising it.
+[[gnu::noinline]] CL_AVX2_CLONES uint32_t texel_mismatch(const float* s, const float* t, int m, float fw, int x0) {
+    const uint32_t t0 = std::bit_cast<uint32_t>(t[0]);
+    uint32_t bad = 0;
+    for (int i = 0; i < m; ++i)
+        bad |= (std::bit_cast<uint32_t>(s[i] * fw - 0.5f) ^ std::bit_cast<uint32_t>(float(x0 + i))) |
+               (std::bit_cast<uint32_t>(t[i]) ^ t0);
+    return bad;
+}
+
+}  // namespace
+
 // OIIO maps s to texel space as s * width - 0.5 (texturesys st_to_texel, in float)
 // and weighs texels i and i + 1 by the fraction of that. When it is an integer for
 // every lane, bilinear (and closest) filtering returns texel i itself.
-// Not inlined: inside a larger function GCC gives up vectorising the check loop.
-[[gnu::noinline]] bool TextureCache::texel_exact(const float* s, const float* t, size_t n, int w, int h, int& x0,
-                                                 int& y) {
+bool TextureCache::texel_exact(const float* s, const float* t, size_t n, int w, int h, int& x0, int& y) {
     if (n == 0 || w <= 0 || h <= 0) return false;
     const float fw = float(w), fh = float(h);
     const float sx = s[0] * fw - 0.5f, ty = t[0] * fh - 0.5f;
     if (!(sx >= 0.0f && ty >= 0.0f && sx < fw && ty < fh)) return false;
     x0 = static_cast<int>(sx), y = static_cast<int>(ty);
     if (float(x0) != sx || float(y) != ty || size_t(x0) + n > size_t(w)) return false;
-    // Bitwise comparison: integer compares vectorise, float ones with their NaN rules
-    // do not. Both sides are non-negative here, so equal bits mean equal values.
-    const uint32_t t0 = std::bit_cast<uint32_t>(t[0]);
     // An int index: a size_t to float conversion does not vectorise (no SSE2 form).
-    const int m = static_cast<int>(n);
-    uint32_t bad = 0;
-    for (int i = 0; i < m; ++i)
-        bad |= (std::bit_cast<uint32_t>(s[i] * fw - 0.5f) ^ std::bit_cast<uint32_t>(float(x0 + i))) |
-               (std::bit_cast<uint32_t>(t[i]) ^ t0);
-    return bad == 0;
+    return texel_mismatch(s, t, static_cast<int>(n), fw, x0) == 0;
 }
 
 bool TextureCache::lookup(int id, const TextureOptions& o, const ColorTransform* cc, size_t n, const float* s,

@@ -48,11 +48,13 @@ Rgb Bsdf::albedo(Vec3 wi, size_t first) const {
 void Bsdf::prepare(Vec3 wi) {
     total_select_ = 0;
     smooth_prob_ = 0;
+    smooth_count_ = 0;
     for (size_t i = 0; i < count_; ++i) {
         Entry& e = entries_[i];
         float s = average(e.weight * e.lobe.albedo(wi));
         e.select = std::isfinite(s) && s > 0 ? s : 0.0f;
         total_select_ += e.select;
+        if (!e.delta) ++smooth_count_;
     }
     if (!(total_select_ > 0) || !std::isfinite(total_select_)) {
         total_select_ = 0;
@@ -71,8 +73,9 @@ Rgb Bsdf::eval(Vec3 wi, Vec3 wo, float* pdf) const {
     for (size_t i = 0; i < count_; ++i) {
         const Entry& e = entries_[i];
         if (e.delta) continue;
-        f += e.weight * e.lobe.eval(wi, wo);
-        if (e.select > 0) p += e.select * e.lobe.pdf(wi, wo);
+        float lobe_pdf;
+        f += e.weight * e.lobe.eval_pdf(wi, wo, &lobe_pdf);
+        if (e.select > 0) p += e.select * lobe_pdf;
     }
     if (pdf) *pdf = std::isfinite(p) ? p : FLT_MAX;
     return saturate(f);
@@ -98,6 +101,12 @@ bool Bsdf::sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
     s.pass_through = ls.pass_through;
     if (ls.delta) {
         s.pdf = 0;
+        s.weight = saturate(e.weight * ls.weight * (1.0f / e.select));
+    } else if (smooth_count_ == 1) {
+        // The only smooth lobe: the mixture is that lobe (the others are delta), so its
+        // own value and density are the mixture's; no second evaluation.
+        s.pdf = e.select * ls.pdf;
+        if (!(s.pdf > 0)) return false;
         s.weight = saturate(e.weight * ls.weight * (1.0f / e.select));
     } else {
         Rgb f = eval(wi, ls.wo, &s.pdf);

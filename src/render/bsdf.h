@@ -62,6 +62,7 @@ private:
     std::array<Entry, kMaxLobes> entries_;
     size_t count_ = 0;
     float total_select_ = 0, smooth_prob_ = 0;
+    size_t smooth_count_ = 0;  // non-delta lobes
 };
 
 }  // namespace cl::render

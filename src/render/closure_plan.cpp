@@ -4,10 +4,13 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <unordered_map>
 
 #include <fmt/format.h>
+
+#include "render/plan_textures.h"
 
 namespace cl::render {
 namespace {
@@ -84,6 +87,7 @@ struct ClosurePlan::Impl {
     std::vector<ValueRef> args;
     std::vector<TermId> roots;
     std::unique_ptr<eval::Program> program;
+    std::optional<PlanTextures> textures;  // the program is only texture(u, v) lookups
     uint32_t root_node = 0;
     bool emits = false, scatters = false, passes = false;
     std::vector<std::string> notes;
@@ -393,6 +397,91 @@ struct ClosurePlan::Impl {
         }
     }
 
+    // ---- flat plans ------------------------------------------------------------------
+    // A root node of closures (no layer) whose arguments are constants and the plain
+    // shading normal, used as the lobe normal: each closure always gives the same lobe
+    // model and weight factor, and only the frame (from N) and the item weight vary.
+    // Those are captured once, so a hit skips the argument decoding of add_closure.
+    struct FlatItem {
+        bool has_weight = false, has_lobe = false;
+        ValueRef weight;
+        LobeModel model;
+        Rgb factor, emission;  // the lobe's weight and the emission at item weight 1
+    };
+    std::vector<FlatItem> flat;
+    bool use_flat = false;
+
+    // The frame add_closure gives a lobe whose normal argument is N.
+    static Frame shading_frame(Vec3 n) {
+        float l2 = dot(n, n);
+        return Frame((l2 > 0 && std::isfinite(l2)) ? n * (1.0f / std::sqrt(l2)) : n);
+    }
+
+    // Runs add_closure at two normals; the item is flat iff it adds the same weight
+    // and emission both times with exactly shading_frame(N).
+    bool capture_flat(const Item& it, FlatItem& out) const {
+        const ClosureItem& ci = it.c;
+        for (uint32_t i = 0; i < ci.nargs; ++i)
+            if (args[ci.args_begin + i].kind == ValueRef::Root || args[ci.args_begin + i].kind == ValueRef::ShadingNg)
+                return false;
+        const Vec3 normals[2] = {Vec3(0, 0, 1), normalize(Vec3(0.3f, -0.5f, 0.8f))};
+        for (int k = 0; k < 2; ++k) {
+            ShadingPoint sp;
+            sp.N = sp.Ng = normals[k];
+            sp.I = -normals[k];
+            Bsdf b;
+            b.clear();
+            Ctx x{&sp, nullptr, normals[k], &b};
+            add_closure(ci, Rgb(1.0f), false, x);
+            if (b.size() > 1 || b.dropped) return false;
+            const bool lobe = b.size() == 1;
+            if (k == 0) {
+                out.has_lobe = lobe;
+                if (lobe) out.model = b.lobe(0).model, out.factor = b.weight(0);
+                out.emission = b.emission;
+                continue;
+            }
+            if (lobe != out.has_lobe || std::memcmp(&b.emission, &out.emission, sizeof(Rgb)) != 0) return false;
+            if (!lobe) continue;
+            const Frame want = shading_frame(sp.N), got = b.lobe(0).frame;
+            Rgb w = b.weight(0);
+            if (std::memcmp(&want, &got, sizeof(Frame)) != 0 || std::memcmp(&w, &out.factor, sizeof(Rgb)) != 0)
+                return false;
+        }
+        out.has_weight = it.has_weight;
+        out.weight = it.weight;
+        return true;
+    }
+
+    void build_flat() {
+        const Node& n = nodes[root_node];
+        for (uint32_t i = 0; i < n.count; ++i) {
+            const Item& it = items[n.begin + i];
+            FlatItem f;
+            if (it.is_layer || !capture_flat(it, f)) {
+                flat.clear();
+                return;
+            }
+            flat.push_back(f);
+        }
+        use_flat = true;
+    }
+
+    // walk() for a flat plan: the same lobes and weights, bit for bit.
+    void walk_flat(const Ctx& x) const {
+        Frame frame;
+        bool have_frame = false;
+        for (const FlatItem& f : flat) {
+            Rgb w(1.0f);
+            if (f.has_weight) w = w * nonneg_rgb(get(f.weight, x));
+            if (is_black(w)) continue;
+            x.bsdf->emission += w * f.emission;
+            if (!f.has_lobe) continue;
+            if (!have_frame) frame = shading_frame(x.sp->N), have_frame = true;
+            x.bsdf->add(Lobe{frame, f.model}, w * f.factor);
+        }
+    }
+
     void walk(uint32_t node_id, Rgb mult, bool in_top, const Ctx& x, int depth) const {
         if (depth > 64) return;  // a pathological layer nesting; the lobe cap applies anyway
         const Node& n = nodes[node_id];
@@ -430,7 +519,11 @@ ClosurePlan::ClosurePlan(const Material& m, const eval::CompileOptions& opt) : i
     } else {
         p.root_node = p.node(m.root);
     }
-    if (!p.roots.empty()) p.program = std::make_unique<eval::Program>(eval::Program::compile(m, p.roots, opt));
+    if (!p.roots.empty()) {
+        p.program = std::make_unique<eval::Program>(eval::Program::compile(m, p.roots, opt));
+        p.textures = PlanTextures::recognise(*p.program);
+    }
+    p.build_flat();
     p.m = nullptr;
     p.node_of.clear();
     p.root_of.clear();
@@ -444,8 +537,41 @@ bool ClosurePlan::may_emit() const { return impl_->emits; }
 bool ClosurePlan::may_scatter() const { return impl_->scatters; }
 bool ClosurePlan::may_pass() const { return impl_->passes; }
 bool ClosurePlan::varies() const { return impl_->program != nullptr; }
+bool ClosurePlan::reads_texels() const { return impl_->textures.has_value(); }
 const std::vector<std::string>& ClosurePlan::notes() const { return impl_->notes; }
 size_t ClosurePlan::nonfinite_count() const { return impl_->nonfinite.load(); }
+
+namespace {
+
+// The evaluator over the plan's roots at one point; values[3 r + c] for root r.
+void run_program(const ClosurePlan::Impl& p, const ShadingPoint& sp, ShadeScratch& scratch) {
+    const size_t nroots = p.roots.size();
+    eval::Inputs in;
+    in.n = 1;
+    in.u = &sp.u;
+    in.v = &sp.v;
+    const Vec3* vecs[6] = {&sp.P, &sp.N, &sp.Ng, &sp.I, &sp.dPdu, &sp.dPdv};
+    const float** slots[6] = {in.P, in.N, in.Ng, in.I, in.dPdu, in.dPdv};
+    for (int k = 0; k < 6; ++k) {
+        slots[k][0] = &vecs[k]->x;
+        slots[k][1] = &vecs[k]->y;
+        slots[k][2] = &vecs[k]->z;
+    }
+    // One output pointer triple per root; unused channels point at scratch too.
+    constexpr size_t kInline = 32;
+    float* inline_ptrs[kInline][3];
+    std::unique_ptr<float* [][3]> heap;
+    float* (*ptrs)[3] = inline_ptrs;
+    if (nroots > kInline) {
+        heap.reset(new float* [nroots][3]);
+        ptrs = heap.get();
+    }
+    for (size_t r = 0; r < nroots; ++r)
+        for (int c = 0; c < 3; ++c) ptrs[r][c] = &scratch.values[3 * r + size_t(c)];
+    scratch.evaluator.run(*p.program, in, std::span<float* const[3]>(ptrs, nroots));
+}
+
+}  // namespace
 
 void ClosurePlan::shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsdf) const {
     const Impl& p = *impl_;
@@ -453,35 +579,16 @@ void ClosurePlan::shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsd
     if (p.program) {
         size_t nroots = p.roots.size();
         scratch.values.assign(3 * nroots, 0.0f);
-        eval::Inputs in;
-        in.n = 1;
-        in.u = &sp.u;
-        in.v = &sp.v;
-        const Vec3* vecs[6] = {&sp.P, &sp.N, &sp.Ng, &sp.I, &sp.dPdu, &sp.dPdv};
-        const float** slots[6] = {in.P, in.N, in.Ng, in.I, in.dPdu, in.dPdv};
-        for (int k = 0; k < 6; ++k) {
-            slots[k][0] = &vecs[k]->x;
-            slots[k][1] = &vecs[k]->y;
-            slots[k][2] = &vecs[k]->z;
-        }
-        // One output pointer triple per root; unused channels point at scratch too.
-        constexpr size_t kInline = 32;
-        float* inline_ptrs[kInline][3];
-        std::unique_ptr<float* [][3]> heap;
-        float* (*ptrs)[3] = inline_ptrs;
-        if (nroots > kInline) {
-            heap.reset(new float* [nroots][3]);
-            ptrs = heap.get();
-        }
-        for (size_t r = 0; r < nroots; ++r)
-            for (int c = 0; c < 3; ++c) ptrs[r][c] = &scratch.values[3 * r + size_t(c)];
-        scratch.evaluator.run(*p.program, in, std::span<float* const[3]>(ptrs, nroots));
+        if (!p.textures || !p.textures->run(sp.u, sp.v, scratch.values.data())) run_program(p, sp, scratch);
         // Scalars broadcast, so a float weight scales all three channels.
         for (size_t r = 0; r < nroots; ++r)
             if (p.program->root_channels(r) == 1) scratch.values[3 * r + 1] = scratch.values[3 * r + 2] = scratch.values[3 * r];
     }
     Impl::Ctx x{&sp, scratch.values.data(), -sp.I, &bsdf};
-    p.walk(p.root_node, Rgb(1.0f), false, x, 0);
+    if (p.use_flat)
+        p.walk_flat(x);
+    else
+        p.walk(p.root_node, Rgb(1.0f), false, x, 0);
     bsdf.prepare(x.wi);
 }
 

@@ -52,6 +52,7 @@ public:
     bool may_scatter() const;     // the closure has a lobe
     bool may_pass() const;        // the closure has a transparent lobe (shadow rays may pass)
     bool varies() const;          // needs the evaluator per hit
+    bool reads_texels() const;    // its roots are texture(u, v) lookups it serves itself (plan_textures.h)
     const std::vector<std::string>& notes() const;
     size_t nonfinite_count() const;  // non-finite weights or arguments seen (guarded to 0)
 

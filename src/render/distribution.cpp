@@ -49,30 +49,43 @@ size_t Distribution1D::sample(float u, float* prob, float* u_remapped) const {
     return i;
 }
 
-Distribution2D::Distribution2D(const std::vector<float>& weights, size_t nx, size_t ny) : nx_(nx), ny_(ny) {
-    std::vector<float> row_sums(ny);
-    cols_.reserve(ny);
-    for (size_t j = 0; j < ny; ++j) {
-        std::vector<float> row(weights.begin() + long(j * nx), weights.begin() + long((j + 1) * nx));
-        cols_.emplace_back(row);
-        row_sums[j] = float(cols_.back().total());
+double build_alias_table(const float* w, size_t n, AliasEntry* table) {
+    if (n == 0) return 0;
+    double sum = 0;
+    for (size_t i = 0; i < n; ++i) sum += (std::isfinite(w[i]) && w[i] > 0) ? w[i] : 0.0;
+    // Scaled probabilities n p_i: "small" entries (< 1) are topped up by "large" ones.
+    std::vector<double> scaled(n);
+    std::vector<uint32_t> small, large;
+    size_t heaviest = 0;
+    for (size_t i = 0; i < n; ++i) {
+        double wi = (std::isfinite(w[i]) && w[i] > 0) ? w[i] : 0.0;
+        double p = sum > 0 ? wi / sum : 1.0 / double(n);
+        table[i].prob = float(p);
+        scaled[i] = p * double(n);
+        (scaled[i] < 1.0 ? small : large).push_back(uint32_t(i));
+        if (scaled[i] > scaled[heaviest]) heaviest = i;
     }
-    rows_ = Distribution1D(row_sums);
-}
-
-void Distribution2D::sample(float u1, float u2, float* x, float* y, float* density) const {
-    float prow, pcol, ry, rx;
-    size_t j = rows_.sample(u2, &prow, &ry);
-    size_t i = cols_[j].sample(u1, &pcol, &rx);
-    *x = (float(i) + rx) / float(nx_);
-    *y = (float(j) + ry) / float(ny_);
-    *density = prow * pcol * float(nx_ * ny_);
-}
-
-float Distribution2D::density(float x, float y) const {
-    size_t i = std::min(size_t(std::max(0.0f, x) * float(nx_)), nx_ - 1);
-    size_t j = std::min(size_t(std::max(0.0f, y) * float(ny_)), ny_ - 1);
-    return rows_.prob(j) * cols_[j].prob(i) * float(nx_ * ny_);
+    while (!small.empty() && !large.empty()) {
+        uint32_t s = small.back(), l = large.back();
+        small.pop_back();
+        table[s].q = float(scaled[s]);
+        table[s].alias = l;
+        scaled[l] -= 1.0 - scaled[s];
+        if (scaled[l] < 1.0) {
+            large.pop_back();
+            small.push_back(l);
+        }
+    }
+    // What is left is 1 up to rounding; a zero-weight entry left over by rounding
+    // still must never be returned, so it hands everything to the heaviest entry.
+    for (uint32_t i : large) table[i].q = 1.0f, table[i].alias = i;
+    for (uint32_t i : small) {
+        bool zero = table[i].prob == 0;
+        table[i].q = zero ? 0.0f : 1.0f;
+        table[i].alias = zero ? uint32_t(heaviest) : i;
+    }
+    for (size_t i = 0; i < n; ++i) table[i].alias_prob = table[table[i].alias].prob;
+    return sum;
 }
 
 }  // namespace cl::render

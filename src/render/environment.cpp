@@ -20,12 +20,14 @@ Environment Environment::latlong(ImageRgb map, float scale) {
     if (map.width < 1 || map.height < 2 || !(scale > 0)) return e;
     e.kind_ = Kind::LatLong;
     e.scale_ = scale;
-    e.map_ = std::move(map);
-    const int w = e.map_.width, h = e.map_.height;
+    e.width_ = map.width, e.height_ = map.height;
+    const int w = map.width, h = map.height;
     std::vector<float> lum(size_t(w) * size_t(h));
     for (int j = 0; j < h; ++j)
-        for (int i = 0; i < w; ++i) lum[size_t(j) * size_t(w) + size_t(i)] = std::max(0.0f, luminance(e.map_.at(i, j)));
-    std::vector<float> weights(size_t(w) * size_t(h - 1));
+        for (int i = 0; i < w; ++i) lum[size_t(j) * size_t(w) + size_t(i)] = std::max(0.0f, luminance(map.at(i, j)));
+    e.cells_.resize(size_t(w) * size_t(h - 1));
+    std::vector<float> weights(static_cast<size_t>(w)), row_sums(static_cast<size_t>(h - 1));
+    std::vector<AliasEntry> entries(static_cast<size_t>(w));
     for (int j = 0; j + 1 < h; ++j) {
         // Solid angle of the row band (times a constant): cos(theta_j) - cos(theta_j+1).
         float band = std::cos(kPi * j / (h - 1)) - std::cos(kPi * (j + 1) / (h - 1));
@@ -33,15 +35,25 @@ Environment Environment::latlong(ImageRgb map, float scale) {
             int i1 = (i + 1) % w;
             float m = 0.25f * (lum[size_t(j) * size_t(w) + size_t(i)] + lum[size_t(j) * size_t(w) + size_t(i1)] +
                                lum[size_t(j + 1) * size_t(w) + size_t(i)] + lum[size_t(j + 1) * size_t(w) + size_t(i1)]);
-            weights[size_t(j) * size_t(w) + size_t(i)] = m * std::max(band, 0.0f);
+            weights[size_t(i)] = m * std::max(band, 0.0f);
+        }
+        row_sums[size_t(j)] = float(build_alias_table(weights.data(), size_t(w), entries.data()));
+        for (int i = 0; i < w; ++i) {
+            Cell& c = e.cells_[size_t(j) * size_t(w) + size_t(i)];
+            const int i1 = (i + 1) % w;
+            const Rgb corner[4] = {map.at(i, j), map.at(i1, j), map.at(i, j + 1), map.at(i1, j + 1)};
+            for (int k = 0; k < 4; ++k)
+                for (int ch = 0; ch < 3; ++ch) c.texel[k][ch] = corner[k][ch];
+            c.entry = entries[size_t(i)];
         }
     }
-    e.dist_ = Distribution2D(weights, size_t(w), size_t(h - 1));
+    e.rows_.resize(size_t(h - 1));
+    build_alias_table(row_sums.data(), row_sums.size(), e.rows_.data());
     return e;
 }
 
 Rgb Environment::lookup(float u, float v) const {
-    const int w = map_.width, h = map_.height;
+    const int w = width_, h = height_;
     float xc = u * w - 0.5f, yc = v * (h - 1);
     float fi = std::floor(xc);
     int i0 = int(fi);
@@ -50,10 +62,18 @@ Rgb Environment::lookup(float u, float v) const {
     float fy = yc - float(j0);
     // u in [0, 1] puts i0 in [-1, w - 1]: the modulo only off that range.
     int i0w = i0 == -1 ? w - 1 : (i0 >= 0 && i0 < w ? i0 : ((i0 % w) + w) % w);
-    int i1w = i0w + 1 == w ? 0 : i0w + 1;
-    Rgb top = map_.at(i0w, j0) * (1 - fx) + map_.at(i1w, j0) * fx;
-    Rgb bottom = map_.at(i0w, j0 + 1) * (1 - fx) + map_.at(i1w, j0 + 1) * fx;
+    const Cell& c = cells_[size_t(j0) * size_t(w) + size_t(i0w)];
+    auto texel = [&c](int k) { return Rgb(c.texel[k][0], c.texel[k][1], c.texel[k][2]); };
+    Rgb top = texel(0) * (1 - fx) + texel(1) * fx;
+    Rgb bottom = texel(2) * (1 - fx) + texel(3) * fx;
     return vmax((top * (1 - fy) + bottom * fy) * scale_, 0.0f);
+}
+
+float Environment::density(float x, float y) const {
+    const size_t nx = size_t(width_), ny = size_t(height_ - 1);
+    size_t i = std::min(size_t(std::max(0.0f, x) * float(nx)), nx - 1);
+    size_t j = std::min(size_t(std::max(0.0f, y) * float(ny)), ny - 1);
+    return rows_[j].prob * cells_[j * nx + i].entry.prob * float(nx * ny);
 }
 
 Rgb Environment::eval(Vec3 d) const {
@@ -76,10 +96,10 @@ Rgb Environment::eval(Vec3 d, float* pdf) const {
     float ua = std::atan2(d.x, -d.z) * (1.0f / kTwoPi);
     float cy = std::min(1.0f, std::max(-1.0f, d.y));
     float v = std::acos(cy) * kInvPi;
-    float x = ua - 0.5f / float(map_.width);
+    float x = ua - 0.5f / float(width_);
     x -= std::floor(x);
     float st = safe_sqrt(1.0f - cy * cy);
-    if (st > 1e-7f) *pdf = dist_.density(x, v) / (2.0f * kPi * kPi * st);
+    if (st > 1e-7f) *pdf = density(x, v) / (2.0f * kPi * kPi * st);
     return lookup(ua - std::floor(ua), v);
 }
 
@@ -92,28 +112,35 @@ Rgb Environment::sample(float u1, float u2, Vec3* d, float* pdf) const {
         *pdf = 0.25f * kInvPi;
         return constant_;
     }
-    float x, y, density;
-    dist_.sample(u1, u2, &x, &y, &density);
-    float u = x + 0.5f / float(map_.width);
+    // The row from the marginal, then the cell within it (one line of cells_).
+    const size_t nx = size_t(width_), ny = size_t(height_ - 1);
+    float prow, pcol, rx, ry;
+    size_t j = sample_alias_table(rows_.data(), ny, u2, &prow, &ry);
+    const Cell* row = &cells_[j * nx];
+    size_t i = sample_alias(nx, u1, [row](size_t k) -> const AliasEntry& { return row[k].entry; }, &pcol, &rx);
+    float x = (float(i) + rx) / float(nx), y = (float(j) + ry) / float(ny);
+    float density = prow * pcol * float(nx * ny);
+    float u = x + 0.5f / float(width_);
     float theta = kPi * y, phi = kTwoPi * u;
     float st = std::sin(theta);
     if (!(st > 1e-7f) || !(density > 0)) return Rgb(0.0f);
     *d = Vec3(std::sin(phi) * st, std::cos(theta), -std::cos(phi) * st);
     *pdf = density / (2.0f * kPi * kPi * st);
-    return eval(*d);
+    // The map at the sampled (u, v) itself: no mapping back from d (atan2, acos).
+    return lookup(u, y);
 }
 
 float Environment::pdf(Vec3 d) const {
     if (kind_ == Kind::None) return 0.0f;
     if (kind_ == Kind::Constant) return 0.25f * kInvPi;
     float u = std::atan2(d.x, -d.z) * (1.0f / kTwoPi);
-    float x = u - 0.5f / float(map_.width);
+    float x = u - 0.5f / float(width_);
     x -= std::floor(x);
     float cy = std::min(1.0f, std::max(-1.0f, d.y));
     float y = std::acos(cy) * kInvPi;
     float st = safe_sqrt(1.0f - cy * cy);
     if (!(st > 1e-7f)) return 0.0f;
-    return dist_.density(x, y) / (2.0f * kPi * kPi * st);
+    return density(x, y) / (2.0f * kPi * kPi * st);
 }
 
 }  // namespace cl::render

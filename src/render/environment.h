@@ -5,9 +5,10 @@
 //
 // Importance sampling: the bilinear patches between texel centres (W x (H-1) cells in
 // (u, v), offset by half a column) are chosen with probability proportional to the
-// mean luminance of their four corner texels times the solid angle of the row, then a
-// point is drawn uniformly in (u, v). A patch whose corners are all black is never
-// chosen and has zero radiance, so the estimator is unbiased.
+// mean luminance of their four corner texels times the solid angle of the row (O(1)
+// alias tables, distribution.h), then a point is drawn uniformly in (u, v). A patch
+// whose corners are all black is never chosen and has zero radiance, so the estimator
+// is unbiased.
 #include "render/distribution.h"
 #include "render/image.h"
 
@@ -30,13 +31,22 @@ public:
     Rgb eval(Vec3 d, float* pdf) const;
 
 private:
+    // One bilinear patch between four texel centres, with its sampling entry: the
+    // lookup, the density and the alias choice of a cell read one cache line.
+    struct alignas(64) Cell {
+        float texel[4][3];  // (i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1), columns wrapped
+        AliasEntry entry;   // the cell's conditional alias entry within its row
+    };
     // The map's bilinear radiance at u in [0, 1] (columns) and v in [0, 1] (rows).
     Rgb lookup(float u, float v) const;
+    // Density on the (x, y) square of the cells (x offset by half a column).
+    float density(float x, float y) const;
     enum class Kind { None, Constant, LatLong } kind_ = Kind::None;
     Rgb constant_;
-    ImageRgb map_;
+    int width_ = 0, height_ = 0;  // of the map; cells are width x (height - 1)
     float scale_ = 1;
-    Distribution2D dist_;
+    std::vector<Cell> cells_;
+    std::vector<AliasEntry> rows_;  // the marginal over the cell rows
 };
 
 }  // namespace cl::render

@@ -45,160 +45,185 @@ Rgb shadow_transmittance(const World& world, Vec3 o, Vec3 d, float tmax, TraceCo
     return Rgb(0.0f);
 }
 
-Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 origin, Vec3 dir, Rng& rng,
-               TraceContext& ctx) {
+namespace {
+
+// Next-event estimation at sp: one emitter, chosen uniformly. With transparent surfaces
+// in the scene the shadow ray is traced here; otherwise it is left in p.shadow_* to be
+// traced with those of other paths.
+void sample_light(const World& world, PathState& p, const ShadingPoint& sp, Vec3 wi, Rng& rng, TraceContext& ctx) {
+    const Environment& env = world.environment();
+    const size_t n_emitters = world.emitter_count(), n_area = world.area_light_count();
+    const float select_prob = 1.0f / float(n_emitters);
+    float ue = rng.next();
+    size_t e = std::min(size_t(ue * float(n_emitters)), n_emitters - 1);
+    float u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
+    Vec3 wl, light_p;
+    Rgb le(0.0f);
+    float pdf_light = 0;
+    bool area = e < n_area;
+    if (area) {
+        LightSample ls;
+        world.sample_area_light(e, u1, u2, u3, ls);
+        Vec3 to = ls.P - sp.P;
+        float d2 = dot(to, to);
+        if (d2 > 0) {
+            float dist = std::sqrt(d2);
+            light_p = ls.P;
+            wl = to * (1.0f / dist);
+            float cos_l = std::fabs(dot(wl, ls.Ng));
+            if (dot(wl, ls.N) < 0 && cos_l > 0) {
+                uint32_t obj = world.area_light_object(e);
+                ShadingPoint lp = world.light_point(ls, obj, wl);
+                world.plan(obj).shade(lp, ctx.scratch, ctx.light_bsdf);
+                le = ctx.light_bsdf.emission;
+                pdf_light = select_prob * ls.pdf_area * d2 / cos_l;
+            }
+        }
+    } else {
+        le = env.sample(u1, u2, &wl, &pdf_light);
+        pdf_light *= select_prob;
+    }
+    if (!(pdf_light > 0) || is_black(le)) return;
+    float pdf_bsdf;
+    Rgb f = ctx.bsdf.eval(wi, wl, &pdf_bsdf);
+    ctx.lobe_evals += ctx.bsdf.size();
+    if (is_black(f)) return;
+    Vec3 o = offset_origin(sp, wl), shadow_dir = wl;
+    float tmax = kInf;
+    if (area) {
+        // Aim from the offset origin at the light point itself: a ray parallel to wl
+        // from the moved origin would reach the light's plane early at grazing angles
+        // and hit the light itself.
+        Vec3 to = light_p - o;
+        float len = std::sqrt(dot(to, to));
+        if (!(len > 0)) return;
+        shadow_dir = to * (1.0f / std::max(len, 1e-30f));
+        tmax = len * (1.0f - 1e-4f);
+    }
+    float w = power_heuristic(pdf_light, pdf_bsdf);
+    if (world.has_pass_through()) {
+        Rgb T = shadow_transmittance(world, o, shadow_dir, tmax, ctx);
+        if (!is_black(T)) p.L += p.beta * T * f * le * (w / pdf_light);
+        return;
+    }
+    ++ctx.rays;
+    p.shadow_pending = true;
+    p.shadow_origin = o;
+    p.shadow_dir = shadow_dir;
+    p.shadow_tmax = tmax;
+    p.shadow_contribution = p.beta * f * le * (w / pdf_light);  // T = 1 when the ray is free
+}
+
+}  // namespace
+
+void start_path(PathState& p, Vec3 origin, Vec3 dir) {
+    p = PathState{};
+    p.origin = origin;
+    p.dir = dir;
+}
+
+bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit, Rng& rng,
+                  TraceContext& ctx) {
     const Environment& env = world.environment();
     const size_t n_emitters = world.emitter_count();
     const float select_prob = n_emitters ? 1.0f / float(n_emitters) : 0.0f;
-    const size_t n_area = world.area_light_count();
-
-    Rgb L(0.0f), beta(1.0f);
-    float eta_path = 1.0f;
-    bool prev_delta = true;  // the camera ray: emission counts in full
-    float prev_pdf = 0;
-    float passed_t = 0;  // distance from the last scattering vertex to the ray origin
-    int passes = 0;      // transparent surfaces crossed in a row
-    Bsdf& bsdf = ctx.bsdf;
-
-    // depth counts scattering segments: segment k = depth + 1. Crossing a transparent
-    // surface is no new segment (its own cap is kMaxPassThrough), as in production
-    // tracers' separate transparent-bounce limits.
-    for (int depth = 0;;) {
-        Hit hit;
-        ++ctx.rays;
-        if (!world.intersect(origin, dir, kInf, hit)) {
-            if (env.present()) {
-                if (prev_delta) {
-                    L += beta * env.eval(dir);
-                } else {
-                    float pdf_env;
-                    Rgb le = env.eval(dir, &pdf_env);
-                    L += beta * le * power_heuristic(prev_pdf, select_prob * pdf_env);
-                }
-            }
-            break;
-        }
-        ShadingPoint sp = world.shading_point(hit, dir);
-        const ClosurePlan& plan = world.plan(hit.object);
-        plan.shade(sp, ctx.scratch, bsdf);
-
-        // Emission towards the ray origin (one-sided, shading normal).
-        if (!is_black(bsdf.emission) && dot(dir, sp.N) < 0) {
-            float w = 1.0f;
-            if (!prev_delta) {
-                float cos_l = std::fabs(dot(dir, sp.Ng));
-                float t = passed_t + hit.t;
-                float pdf_light = cos_l > 0 ? select_prob * world.area_pdf(hit.object) * t * t / cos_l : 0.0f;
-                w = power_heuristic(prev_pdf, pdf_light);
-            }
-            L += beta * bsdf.emission * w;
-        }
-        if (depth + 1 >= settings.max_depth) {
-            // No scattering segment is left, but a transparent part still lets the ray on.
-            Rgb T = bsdf.transmittance();
-            if (is_black(T) || ++passes > kMaxPassThrough) break;
-            beta *= T;
-            passed_t += hit.t;
-            origin = offset_origin(sp, dir);
-            continue;
-        }
-        if (bsdf.empty()) break;
-        Vec3 wi = -dir;
-
-        // Next-event estimation: one emitter, chosen uniformly.
-        if (bsdf.has_smooth() && n_emitters > 0) {
-            float ue = rng.next();
-            size_t e = std::min(size_t(ue * float(n_emitters)), n_emitters - 1);
-            float u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
-            Vec3 wl, light_p;
-            Rgb le(0.0f);
-            float pdf_light = 0;
-            bool area = e < n_area;
-            if (area) {
-                LightSample ls;
-                world.sample_area_light(e, u1, u2, u3, ls);
-                Vec3 to = ls.P - sp.P;
-                float d2 = dot(to, to);
-                if (d2 > 0) {
-                    float dist = std::sqrt(d2);
-                    light_p = ls.P;
-                    wl = to * (1.0f / dist);
-                    float cos_l = std::fabs(dot(wl, ls.Ng));
-                    if (dot(wl, ls.N) < 0 && cos_l > 0) {
-                        uint32_t obj = world.area_light_object(e);
-                        ShadingPoint lp = world.light_point(ls, obj, wl);
-                        world.plan(obj).shade(lp, ctx.scratch, ctx.light_bsdf);
-                        le = ctx.light_bsdf.emission;
-                        pdf_light = select_prob * ls.pdf_area * d2 / cos_l;
-                    }
-                }
+    const Vec3 dir = p.dir;
+    ++ctx.rays;
+    if (hit.object == Hit::kMiss) {
+        if (env.present()) {
+            if (p.prev_delta) {
+                p.L += p.beta * env.eval(dir);
             } else {
-                le = env.sample(u1, u2, &wl, &pdf_light);
-                pdf_light *= select_prob;
-            }
-            if (pdf_light > 0 && !is_black(le)) {
-                float pdf_bsdf;
-                Rgb f = bsdf.eval(wi, wl, &pdf_bsdf);
-                ctx.lobe_evals += bsdf.size();
-                if (!is_black(f)) {
-                    Vec3 o = offset_origin(sp, wl), shadow_dir = wl;
-                    float tmax = kInf;
-                    bool aimed = true;
-                    if (area) {
-                        // Aim from the offset origin at the light point itself: a ray
-                        // parallel to wl from the moved origin would reach the light's
-                        // plane early at grazing angles and hit the light itself.
-                        Vec3 to = light_p - o;
-                        float len = std::sqrt(dot(to, to));
-                        if (!(len > 0)) aimed = false;
-                        shadow_dir = to * (1.0f / std::max(len, 1e-30f));
-                        tmax = len * (1.0f - 1e-4f);
-                    }
-                    Rgb T = aimed ? shadow_transmittance(world, o, shadow_dir, tmax, ctx) : Rgb(0.0f);
-                    if (!is_black(T)) {
-                        float w = power_heuristic(pdf_light, pdf_bsdf);
-                        L += beta * T * f * le * (w / pdf_light);
-                    }
-                }
+                float pdf_env;
+                Rgb le = env.eval(dir, &pdf_env);
+                p.L += p.beta * le * power_heuristic(p.prev_pdf, select_prob * pdf_env);
             }
         }
-
-        // BSDF sampling.
-        BsdfSample bs;
-        float us = rng.next();
-        Vec3 u(rng.next(), rng.next(), rng.next());
-        ctx.lobe_evals += bsdf.size();
-        if (!bsdf.sample(wi, us, u, bs)) break;
-        beta *= bs.weight;
-        eta_path *= bs.eta;
-        if (bs.pass_through) {
-            if (++passes > kMaxPassThrough) break;
-            passed_t += hit.t;
-        } else {
-            passes = 0;
-            passed_t = 0;
-            prev_delta = bs.delta;
-            prev_pdf = bs.pdf;
-        }
-        origin = offset_origin(sp, bs.wo);
-        dir = bs.wo;
-        if (is_black(beta)) break;
-
-        if (bs.pass_through) continue;
-        // Russian roulette from the rr_depth-th interaction on.
-        if (depth + 1 >= settings.rr_depth) {
-            float q = std::min(0.95f, max_comp(beta) * eta_path * eta_path);
-            if (!(rng.next() < q)) break;
-            beta = beta * (1.0f / q);
-        }
-        ++depth;
+        return false;
     }
+    Bsdf& bsdf = ctx.bsdf;
+    ShadingPoint sp = world.shading_point(hit, dir);
+    world.plan(hit.object).shade(sp, ctx.scratch, bsdf);
+
+    // Emission towards the ray origin (one-sided, shading normal).
+    if (!is_black(bsdf.emission) && dot(dir, sp.N) < 0) {
+        float w = 1.0f;
+        if (!p.prev_delta) {
+            float cos_l = std::fabs(dot(dir, sp.Ng));
+            float t = p.passed_t + hit.t;
+            float pdf_light = cos_l > 0 ? select_prob * world.area_pdf(hit.object) * t * t / cos_l : 0.0f;
+            w = power_heuristic(p.prev_pdf, pdf_light);
+        }
+        p.L += p.beta * bsdf.emission * w;
+    }
+    // Crossing a transparent surface is no new segment (its own cap is kMaxPassThrough),
+    // as in production tracers' separate transparent-bounce limits.
+    if (p.depth + 1 >= settings.max_depth) {
+        // No scattering segment is left, but a transparent part still lets the ray on.
+        Rgb T = bsdf.transmittance();
+        if (is_black(T) || ++p.passes > kMaxPassThrough) return false;
+        p.beta *= T;
+        p.passed_t += hit.t;
+        p.origin = offset_origin(sp, dir);
+        return true;
+    }
+    if (bsdf.empty()) return false;
+    Vec3 wi = -dir;
+    if (bsdf.has_smooth() && n_emitters > 0) sample_light(world, p, sp, wi, rng, ctx);
+
+    // BSDF sampling.
+    BsdfSample bs;
+    float us = rng.next();
+    Vec3 u(rng.next(), rng.next(), rng.next());
+    ctx.lobe_evals += bsdf.size();
+    if (!bsdf.sample(wi, us, u, bs)) return false;
+    p.beta *= bs.weight;
+    p.eta_path *= bs.eta;
+    if (bs.pass_through) {
+        if (++p.passes > kMaxPassThrough) return false;
+        p.passed_t += hit.t;
+    } else {
+        p.passes = 0;
+        p.passed_t = 0;
+        p.prev_delta = bs.delta;
+        p.prev_pdf = bs.pdf;
+    }
+    p.origin = offset_origin(sp, bs.wo);
+    p.dir = bs.wo;
+    if (is_black(p.beta)) return false;
+
+    if (bs.pass_through) return true;
+    // Russian roulette from the rr_depth-th interaction on.
+    if (p.depth + 1 >= settings.rr_depth) {
+        float q = std::min(0.95f, max_comp(p.beta) * p.eta_path * p.eta_path);
+        if (!(rng.next() < q)) return false;
+        p.beta = p.beta * (1.0f / q);
+    }
+    ++p.depth;
+    return true;
+}
+
+Rgb finish_path(PathState& p, TraceContext& ctx) {
+    Rgb L = p.L;
     if (!is_finite(L) || L.x < 0 || L.y < 0 || L.z < 0) {
         ++ctx.guarded;
         for (int c = 0; c < 3; ++c)
             if (!std::isfinite(L[c]) || L[c] < 0) L[c] = 0;
     }
     return L;
+}
+
+Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 origin, Vec3 dir, Rng& rng,
+               TraceContext& ctx) {
+    PathState p;
+    start_path(p, origin, dir);
+    for (bool alive = true; alive;) {
+        Hit hit;
+        world.intersect(p.origin, p.dir, kInf, hit);
+        alive = advance_path(world, settings, p, hit, rng, ctx);
+        if (p.shadow_pending) resolve_shadow(p, world.occluded(p.shadow_origin, p.shadow_dir, p.shadow_tmax));
+    }
+    return finish_path(p, ctx);
 }
 
 }  // namespace cl::render

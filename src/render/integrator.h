@@ -41,7 +41,42 @@ struct IntegratorSettings {
 // product of the transparent weights of the surfaces passed otherwise.
 Rgb shadow_transmittance(const World& world, Vec3 o, Vec3 d, float tmax, TraceContext& ctx);
 
-// Radiance arriving at `origin` from direction `dir` (one path sample).
+// One path in flight: what the integrator keeps between two ray queries, so that the
+// rays of many paths can be traced together (the renderer traces the paths of a pixel
+// block as packets). The path's random numbers come from its own Rng, so how paths are
+// interleaved does not change any path.
+struct PathState {
+    Vec3 origin, dir;  // the ray to trace next (no distance limit)
+    Rgb L{0.0f}, beta{1.0f};
+    float eta_path = 1, prev_pdf = 0;
+    float passed_t = 0;  // distance from the last scattering vertex to the ray origin
+    int depth = 0;       // scattering segments so far (segment k = depth + 1)
+    int passes = 0;      // transparent surfaces crossed in a row
+    bool prev_delta = true;  // the camera ray: emission counts in full
+    // The last vertex's light sample when only its visibility is left to test (scenes
+    // without transparent surfaces): it adds shadow_contribution iff the ray is free.
+    bool shadow_pending = false;
+    Vec3 shadow_origin, shadow_dir;
+    float shadow_tmax = 0;
+    Rgb shadow_contribution;
+};
+
+// Starts a path along the ray (origin, dir).
+void start_path(PathState& p, Vec3 origin, Vec3 dir);
+// Takes what the path's ray found (hit.object == Hit::kMiss: nothing): emission, the
+// light sample and the BSDF sample at the hit. Returns false when the path has ended,
+// else (p.origin, p.dir) is its next ray. Either way p.shadow_pending may be set: call
+// resolve_shadow before the next advance_path or finish_path.
+bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit, Rng& rng,
+                  TraceContext& ctx);
+inline void resolve_shadow(PathState& p, bool occluded) {
+    if (!occluded) p.L += p.shadow_contribution;
+    p.shadow_pending = false;
+}
+// The path's radiance; NaN, Inf and negative channels become 0 (counted in ctx.guarded).
+Rgb finish_path(PathState& p, TraceContext& ctx);
+
+// Radiance arriving at `origin` from direction `dir` (one path sample, ray by ray).
 Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 origin, Vec3 dir, Rng& rng,
                TraceContext& ctx);
 

@@ -119,6 +119,8 @@ struct MicrofacetLobe {
     Rgb refl_tint = Rgb(1.0f), trans_tint = Rgb(1.0f);
     bool reflect = true, transmit = false;
     CL_SMOOTH_LOBE_OPERATIONS;
+    // eval() and pdf() at once, sharing the half vector, D, G1 and F (the same values).
+    Rgb eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const;
     // Probability of choosing reflection given F at the sampled microfacet.
     float reflect_prob(Rgb F) const;
 };
@@ -165,6 +167,20 @@ struct Lobe {
     float pdf(Vec3 wi, Vec3 wo) const {
         Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
         return std::visit([&](const auto& m) { return m.pdf(a, b); }, model);
+    }
+    // eval and pdf together; models with shared work define their own eval_pdf.
+    Rgb eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
+        Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
+        return std::visit(
+            [&](const auto& m) -> Rgb {
+                if constexpr (requires { m.eval_pdf(a, b, pdf); }) {
+                    return m.eval_pdf(a, b, pdf);
+                } else {
+                    *pdf = m.pdf(a, b);
+                    return m.eval(a, b);
+                }
+            },
+            model);
     }
     bool sample(Vec3 wi, Vec3 u, LobeSample& s) const {
         Vec3 a = frame.to_local(wi);

@@ -109,7 +109,8 @@ float MicrofacetLobe::pdf(Vec3 wi, Vec3 wo) const {
         Vec3 h = normalize(wi + wo);
         float woh = dot(wo, h);
         if (woh <= 0) return 0.0f;
-        p = reflect_prob(fresnel.eval(dot(wi, h), eta)) * mf.pdf_visible(wi, h) / (4.0f * woh);
+        float pr = transmit ? reflect_prob(fresnel.eval(dot(wi, h), eta)) : 1.0f;
+        p = pr * mf.pdf_visible(wi, h) / (4.0f * woh);
     } else {
         if (!transmit || eta == 1.0f) return 0.0f;
         Vec3 h = normalize(wi + wo * eta);
@@ -118,9 +119,56 @@ float MicrofacetLobe::pdf(Vec3 wi, Vec3 wo) const {
         if (wih * woh >= 0) return 0.0f;
         float denom = wih + eta * woh;
         float jac = eta * eta * std::fabs(woh) / (denom * denom);
-        p = (1.0f - reflect_prob(fresnel.eval(wih, eta))) * mf.pdf_visible(wi, h) * jac;
+        float pt = reflect ? 1.0f - reflect_prob(fresnel.eval(wih, eta)) : 1.0f;
+        p = pt * mf.pdf_visible(wi, h) * jac;
     }
     return std::isfinite(p) ? p : 0.0f;
+}
+
+// The expressions of eval() and pdf() above, each shared value computed once, so the
+// results are bit-identical to the two calls (tests/render/test_lobes.cpp checks it).
+Rgb MicrofacetLobe::eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
+    *pdf = 0;
+    float eta = fresnel.refraction_eta();
+    if (wi.z < 0) {
+        if (!transmit) return Rgb(0.0f);
+        wi = flip_z(wi);
+        wo = flip_z(wo);
+        eta = 1.0f / eta;
+    }
+    if (wi.z <= 0 || wo.z == 0) return Rgb(0.0f);
+    if (wo.z > 0) {
+        if (!reflect) return Rgb(0.0f);
+        Vec3 h = normalize(wi + wo);
+        float wih = dot(wi, h);
+        Rgb F = fresnel.eval(wih, eta);
+        float d = mf.D(h), g1i = mf.G1(wi, h);
+        float v = d * (g1i * mf.G1(wo, h)) / (4.0f * wi.z);
+        float woh = dot(wo, h);
+        if (woh > 0 && wih > 0) {
+            float pr = transmit ? reflect_prob(F) : 1.0f;
+            float p = pr * (g1i * wih * d / wi.z) / (4.0f * woh);
+            *pdf = std::isfinite(p) ? p : 0.0f;
+        }
+        return std::isfinite(v) ? refl_tint * F * v : Rgb(0.0f);
+    }
+    if (!transmit || eta == 1.0f) return Rgb(0.0f);
+    Vec3 h = normalize(wi + wo * eta);
+    if (h.z < 0) h = -h;
+    float wih = dot(wi, h), woh = dot(wo, h);
+    if (wih * woh >= 0) return Rgb(0.0f);
+    Rgb F = fresnel.eval(wih, eta);
+    float denom = wih + eta * woh;
+    float d = mf.D(h), g1i = mf.G1(wi, h);
+    float v = d * (g1i * mf.G1(wo, h)) * std::fabs(wih * woh) / (wi.z * denom * denom);
+    if (wih > 0) {
+        float jac = eta * eta * std::fabs(woh) / (denom * denom);
+        float pt = reflect ? 1.0f - reflect_prob(F) : 1.0f;
+        float p = pt * (g1i * wih * d / wi.z) * jac;
+        *pdf = std::isfinite(p) ? p : 0.0f;
+    }
+    if (!std::isfinite(v)) return Rgb(0.0f);
+    return trans_tint * (Rgb(1.0f) - F) * v;
 }
 
 bool MicrofacetLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
@@ -135,8 +183,8 @@ bool MicrofacetLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
     Vec3 m = mf.sample_visible(wi, u.x, u.y);
     float wim = dot(wi, m);
     if (wim <= 0) return false;
-    Rgb F = fresnel.eval(wim, eta);
-    float pr = reflect_prob(F);
+    // F only splits reflection from transmission: a one-sided lobe needs none here.
+    float pr = reflect && transmit ? reflect_prob(fresnel.eval(wim, eta)) : (reflect ? 1.0f : 0.0f);
     Vec3 wo;
     s.eta = 1;
     if (u.z < pr) {
@@ -155,10 +203,12 @@ bool MicrofacetLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
     }
     Vec3 wi_orig = flipped ? flip_z(wi) : wi, wo_orig = flipped ? flip_z(wo) : wo;
     s.wo = wo_orig;
-    float eta_crossed = s.eta;
-    bool ok = finish_smooth_sample(*this, wi_orig, s);
-    s.eta = eta_crossed;
-    return ok;
+    // finish_smooth_sample with the fused eval_pdf (the same values, computed once).
+    Rgb f = eval_pdf(wi_orig, wo_orig, &s.pdf);
+    if (!(s.pdf > 0)) return false;
+    s.weight = f * (1.0f / s.pdf);
+    s.delta = false;
+    return is_finite(s.weight);
 }
 
 Rgb MicrofacetLobe::albedo(Vec3 wi) const {

@@ -7,12 +7,141 @@
 #include <xmmintrin.h>
 #include <pmmintrin.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/progress.h"
 #include "render/camera.h"
 
 namespace cl::render {
+namespace {
+
+// A block of kBlock x kBlock pixels runs one path per pixel at a time, in lock step,
+// so that each step's rays go to Embree as full packets: the camera rays of the pixels
+// that start a sample as coherent packets, then the other rays, then the shadow rays.
+// Four packets' worth of pixels keep the packets full while paths end at different steps. A pixel starts its next sample when its path ends. Each pixel keeps its
+// own RNG stream, drawn in the order of a pixel-by-pixel loop (jitter, then the path,
+// sample after sample), and sums its samples in order: the image does not depend on
+// how pixels are grouped or spread over threads.
+constexpr int kBlock = 8;
+constexpr int kLanes = kBlock * kBlock;
+constexpr int kPacket = World::kPacketSize;
+
+struct BlockJob {
+    const World& world;
+    const IntegratorSettings& settings;
+    const Camera& camera;
+    uint64_t seed;
+    int width, spp;
+};
+
+struct Lane {
+    PathState path;
+    Rng rng;
+    int x = 0, y = 0, samples = 0;  // samples started
+    double acc[3] = {0, 0, 0};
+    bool camera = true;  // the path's next ray is a camera ray
+};
+
+void start_sample(const BlockJob& job, Lane& lane) {
+    float fx = float(lane.x) + lane.rng.next(), fy = float(lane.y) + lane.rng.next();
+    start_path(lane.path, job.camera.eye(), job.camera.direction(fx, fy));
+    lane.camera = true;
+    ++lane.samples;
+}
+
+void render_block(const BlockJob& job, int bx0, int by0, int bx1, int by1, TraceContext& ctx, ImageRgb& img) {
+    const World& world = job.world;
+    const int bw = bx1 - bx0, n = bw * (by1 - by0);
+    Lane lanes[kLanes];
+    int active[kLanes], n_active = 0;
+    for (int i = 0; i < n; ++i) {
+        Lane& l = lanes[i];
+        l.x = bx0 + i % bw;
+        l.y = by0 + i / bw;
+        l.rng = Rng::for_pixel(job.seed, uint64_t(l.y) * uint64_t(job.width) + uint64_t(l.x));
+        if (job.spp > 0) {
+            start_sample(job, l);
+            active[n_active++] = i;
+        }
+    }
+    // Compacted rays of one step; slot k belongs to lane index[k].
+    Vec3 origins[kLanes], dirs[kLanes];
+    float tmax[kLanes];
+    Hit found[kLanes], hits[kLanes];
+    bool blocked[kLanes];
+    int index[kLanes];
+    while (n_active > 0) {
+        for (int pass = 0; pass < 2; ++pass) {  // camera rays, then the others
+            int m = 0;
+            for (int a = 0; a < n_active; ++a) {
+                Lane& l = lanes[active[a]];
+                if (l.camera != (pass == 0)) continue;
+                index[m] = active[a];
+                origins[m] = l.path.origin;
+                dirs[m++] = l.path.dir;
+            }
+            for (int k = 0; k < m; k += kPacket) {
+                if (pass == 0) world.intersect_coherent(job.camera.eye(), dirs + k, std::min(kPacket, m - k), found + k);
+                else world.intersect_packet(origins + k, dirs + k, std::min(kPacket, m - k), found + k);
+            }
+            for (int k = 0; k < m; ++k) hits[index[k]] = found[k];
+        }
+        int m = 0;
+        bool alive[kLanes];
+        for (int a = 0; a < n_active; ++a) {
+            int i = active[a];
+            Lane& l = lanes[i];
+            alive[i] = advance_path(world, job.settings, l.path, hits[i], l.rng, ctx);
+            if (!l.path.shadow_pending) continue;
+            index[m] = i;
+            origins[m] = l.path.shadow_origin;
+            dirs[m] = l.path.shadow_dir;
+            tmax[m++] = l.path.shadow_tmax;
+        }
+        for (int k = 0; k < m; k += kPacket)
+            world.occluded_packet(origins + k, dirs + k, tmax + k, std::min(kPacket, m - k), blocked + k);
+        for (int k = 0; k < m; ++k) resolve_shadow(lanes[index[k]].path, blocked[k]);
+        int still = 0;
+        for (int a = 0; a < n_active; ++a) {
+            int i = active[a];
+            Lane& l = lanes[i];
+            l.camera = false;
+            if (!alive[i]) {
+                Rgb L = finish_path(l.path, ctx);
+                l.acc[0] += L.x;
+                l.acc[1] += L.y;
+                l.acc[2] += L.z;
+                if (l.samples == job.spp) continue;
+                start_sample(job, l);
+            }
+            active[still++] = i;
+        }
+        n_active = still;
+    }
+    for (int i = 0; i < n; ++i) {
+        const Lane& l = lanes[i];
+        double count = double(std::max(job.spp, 1));
+        img.set(l.x, l.y, Rgb(float(l.acc[0] / count), float(l.acc[1] / count), float(l.acc[2] / count)));
+    }
+}
+
+// The same pixel, ray by ray.
+void render_pixel(const BlockJob& job, int x, int y, TraceContext& ctx, ImageRgb& img) {
+    Rng rng = Rng::for_pixel(job.seed, uint64_t(y) * uint64_t(job.width) + uint64_t(x));
+    double acc[3] = {0, 0, 0};
+    for (int s = 0; s < job.spp; ++s) {
+        float fx = float(x) + rng.next(), fy = float(y) + rng.next();
+        Rgb l = trace_path(job.world, job.settings, job.camera.eye(), job.camera.direction(fx, fy), rng, ctx);
+        acc[0] += l.x;
+        acc[1] += l.y;
+        acc[2] += l.z;
+    }
+    double count = double(std::max(job.spp, 1));
+    img.set(x, y, Rgb(float(acc[0] / count), float(acc[1] / count), float(acc[2] / count)));
+}
+
+}  // namespace
 
 ImageRgb render(const World& world, const RenderOptions& opt, RenderStats* stats) {
     const Scene& scene = world.scene();
@@ -30,6 +159,7 @@ ImageRgb render(const World& world, const RenderOptions& opt, RenderStats* stats
     }
     Camera camera(scene.camera, width, height);
     IntegratorSettings settings{scene.integrator.max_depth, scene.integrator.rr_depth};
+    const BlockJob block{world, settings, camera, seed, width, spp};
 
     constexpr int kTile = 16;
     const int tiles_x = (x1 - x0 + kTile - 1) / kTile, tiles_y = (y1 - y0 + kTile - 1) / kTile;
@@ -46,19 +176,15 @@ ImageRgb render(const World& world, const RenderOptions& opt, RenderStats* stats
             _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
             TraceContext& ctx = contexts.local();
             int tx = x0 + (tile % tiles_x) * kTile, ty = y0 + (tile / tiles_x) * kTile;
-            for (int y = ty; y < std::min(ty + kTile, y1); ++y)
-                for (int x = tx; x < std::min(tx + kTile, x1); ++x) {
-                    Rng rng = Rng::for_pixel(seed, uint64_t(y) * uint64_t(width) + uint64_t(x));
-                    double acc[3] = {0, 0, 0};
-                    for (int s = 0; s < spp; ++s) {
-                        float fx = float(x) + rng.next(), fy = float(y) + rng.next();
-                        Rgb l = trace_path(world, settings, camera.eye(), camera.direction(fx, fy), rng, ctx);
-                        acc[0] += l.x;
-                        acc[1] += l.y;
-                        acc[2] += l.z;
-                    }
-                    img.set(x, y, Rgb(float(acc[0] / spp), float(acc[1] / spp), float(acc[2] / spp)));
-                }
+            int tx1 = std::min(tx + kTile, x1), ty1 = std::min(ty + kTile, y1);
+            if (opt.ray_by_ray) {
+                for (int y = ty; y < ty1; ++y)
+                    for (int x = tx; x < tx1; ++x) render_pixel(block, x, y, ctx, img);
+            } else {
+                for (int by = ty; by < ty1; by += kBlock)
+                    for (int bx = tx; bx < tx1; bx += kBlock)
+                        render_block(block, bx, by, std::min(bx + kBlock, tx1), std::min(by + kBlock, ty1), ctx, img);
+            }
             if (opt.progress) progress.advance();
         });
     });

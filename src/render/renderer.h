@@ -1,6 +1,7 @@
 #pragma once
 // Renders a World into a float image: 16x16 tiles spread over a TBB arena of the
-// requested thread count, FTZ/DAZ set in every tracing thread, and one RNG stream per
+// requested thread count, each traced as 8x8 pixel blocks whose rays go to Embree as
+// packets, FTZ/DAZ set in every tracing thread, and one RNG stream per
 // pixel (seeded by the render seed and the pixel index), so the image is bit-identical
 // for any thread count. Each pixel is the mean of spp samples, uniformly placed in the
 // pixel (box filter).
@@ -21,6 +22,10 @@ struct RenderOptions {
     // output image still has the full size; pixels outside are 0. Pixel values in the
     // crop equal those of a full render.
     int crop_x0 = 0, crop_y0 = 0, crop_x1 = 0, crop_y1 = 0;
+    // Trace pixel after pixel and ray by ray (trace_path) instead of pixel blocks whose
+    // rays go to Embree as packets: slower; the image is the same bit for bit (a test
+    // holds the two to it).
+    bool ray_by_ray = false;
 };
 
 struct RenderStats {

@@ -8,6 +8,27 @@
 #include <fmt/format.h>
 
 namespace cl::render {
+namespace {
+
+// dPdu, dPdv of every triangle from its UV parametrisation (zero when degenerate): a
+// property of the mesh, so computed once rather than at every hit.
+std::vector<std::array<Vec3, 2>> uv_tangents(const TriangleMesh& m) {
+    std::vector<std::array<Vec3, 2>> out(m.triangle_count());
+    for (size_t t = 0; t < out.size(); ++t) {
+        uint32_t i0 = m.indices[3 * t], i1 = m.indices[3 * t + 1], i2 = m.indices[3 * t + 2];
+        Vec3 e1 = m.positions[i1] - m.positions[i0], e2 = m.positions[i2] - m.positions[i0];
+        float du1 = m.uvs[2 * i1] - m.uvs[2 * i0], dv1 = m.uvs[2 * i1 + 1] - m.uvs[2 * i0 + 1];
+        float du2 = m.uvs[2 * i2] - m.uvs[2 * i0], dv2 = m.uvs[2 * i2 + 1] - m.uvs[2 * i0 + 1];
+        float det = du1 * dv2 - dv1 * du2;
+        if (std::fabs(det) > 1e-20f) {
+            float inv = 1.0f / det;
+            out[t] = {(e1 * dv2 - e2 * dv1) * inv, (e2 * du1 - e1 * du2) * inv};
+        }
+    }
+    return out;
+}
+
+}  // namespace
 
 World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene) {
     device_ = rtcNewDevice(nullptr);
@@ -36,6 +57,8 @@ World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene
             fn[t] = normalize(cross(p1 - p0, p2 - p0));
         }
         face_normals_.push_back(std::move(fn));
+        uv_tangents_.push_back(uv_tangents(m));
+        empty_ = empty_ && m.triangle_count() == 0;
 
         eval::CompileOptions o = opt;
         if (o.texture_roots.empty()) o.texture_roots = {obj.material_spec.asset_root};
@@ -89,6 +112,8 @@ void set_ray(RTCRay& r, Vec3 o, Vec3 d, float tmax) {
 }  // namespace
 
 bool World::intersect(Vec3 o, Vec3 d, float tmax, Hit& hit) const {
+    hit.object = Hit::kMiss;
+    if (empty_) return false;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
@@ -105,7 +130,105 @@ bool World::intersect(Vec3 o, Vec3 d, float tmax, Hit& hit) const {
     return true;
 }
 
+namespace {
+
+// Packet lanes [0, n) hold the rays (origins[i] or the shared origin, dirs[i], tmax[i]
+// or no limit); the others are masked off.
+void fill_packet(RTCRay16& r, int* valid, const Vec3* origins, Vec3 origin, const Vec3* dirs, const float* tmax,
+                 int n) {
+    for (int i = 0; i < 16; ++i) {
+        int k = i < n ? i : 0;  // masked lanes repeat lane 0: finite, never traced
+        valid[i] = i < n ? -1 : 0;
+        Vec3 o = origins ? origins[k] : origin, d = dirs[k];
+        r.org_x[i] = o.x;
+        r.org_y[i] = o.y;
+        r.org_z[i] = o.z;
+        r.dir_x[i] = d.x;
+        r.dir_y[i] = d.y;
+        r.dir_z[i] = d.z;
+        r.tnear[i] = 0.0f;
+        r.tfar[i] = tmax ? tmax[k] : std::numeric_limits<float>::infinity();
+        r.time[i] = 0;
+        r.mask[i] = 0xFFFFFFFFu;
+        r.id[i] = unsigned(i);
+        r.flags[i] = 0;
+    }
+}
+
+void read_hits(const RTCRayHit16& rh, int n, Hit* hits) {
+    for (int i = 0; i < n; ++i) {
+        hits[i].object = Hit::kMiss;
+        if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+        hits[i].object = rh.hit.geomID[i];
+        hits[i].prim = rh.hit.primID[i];
+        hits[i].t = rh.ray.tfar[i];
+        hits[i].b1 = rh.hit.u[i];
+        hits[i].b2 = rh.hit.v[i];
+    }
+}
+
+}  // namespace
+
+static_assert(World::kPacketSize == 16, "World's packets are RTCRayHit16");
+
+void World::intersect_coherent(Vec3 o, const Vec3* dirs, int n, Hit* hits) const {
+    for (int i = 0; i < n; ++i) hits[i].object = Hit::kMiss;
+    if (empty_ || n <= 0) return;
+    alignas(64) int valid[16];
+    alignas(64) RTCRayHit16 rh;
+    fill_packet(rh.ray, valid, nullptr, o, dirs, nullptr, n);
+    for (int i = 0; i < 16; ++i) {
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect16(valid, rtc_, &ctx, &rh);
+    read_hits(rh, n, hits);
+}
+
+// Below this many rays a packet costs more than single rays (the same hits either way).
+constexpr int kMinPacket = 4;
+
+void World::intersect_packet(const Vec3* origins, const Vec3* dirs, int n, Hit* hits) const {
+    if (n < kMinPacket) {
+        for (int i = 0; i < n; ++i) intersect(origins[i], dirs[i], std::numeric_limits<float>::infinity(), hits[i]);
+        return;
+    }
+    if (empty_) {
+        for (int i = 0; i < n; ++i) hits[i].object = Hit::kMiss;
+        return;
+    }
+    alignas(64) int valid[16];
+    alignas(64) RTCRayHit16 rh;
+    fill_packet(rh.ray, valid, origins, Vec3(), dirs, nullptr, n);
+    for (int i = 0; i < 16; ++i) {
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    rtcIntersect16(valid, rtc_, &ctx, &rh);
+    read_hits(rh, n, hits);
+}
+
+void World::occluded_packet(const Vec3* origins, const Vec3* dirs, const float* tmax, int n, bool* occluded) const {
+    if (n < kMinPacket || empty_) {
+        for (int i = 0; i < n; ++i) occluded[i] = this->occluded(origins[i], dirs[i], tmax[i]);
+        return;
+    }
+    alignas(64) int valid[16];
+    alignas(64) RTCRay16 r;
+    fill_packet(r, valid, origins, Vec3(), dirs, tmax, n);
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    rtcOccluded16(valid, rtc_, &ctx, &r);
+    for (int i = 0; i < n; ++i) occluded[i] = r.tfar[i] < 0;  // Embree sets tfar = -inf on a hit
+}
+
 bool World::occluded(Vec3 o, Vec3 d, float tmax) const {
+    if (empty_) return false;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRay r;
@@ -126,16 +249,9 @@ ShadingPoint World::shading_point(const Hit& hit, Vec3 ray_dir) const {
     sp.u = m.uvs[2 * i0] * b0 + m.uvs[2 * i1] * hit.b1 + m.uvs[2 * i2] * hit.b2;
     sp.v = m.uvs[2 * i0 + 1] * b0 + m.uvs[2 * i1 + 1] * hit.b1 + m.uvs[2 * i2 + 1] * hit.b2;
     sp.I = ray_dir;
-    // dPdu, dPdv from the triangle's UV parametrisation (zero when degenerate).
-    Vec3 e1 = m.positions[i1] - m.positions[i0], e2 = m.positions[i2] - m.positions[i0];
-    float du1 = m.uvs[2 * i1] - m.uvs[2 * i0], dv1 = m.uvs[2 * i1 + 1] - m.uvs[2 * i0 + 1];
-    float du2 = m.uvs[2 * i2] - m.uvs[2 * i0], dv2 = m.uvs[2 * i2 + 1] - m.uvs[2 * i0 + 1];
-    float det = du1 * dv2 - dv1 * du2;
-    if (std::fabs(det) > 1e-20f) {
-        float inv = 1.0f / det;
-        sp.dPdu = (e1 * dv2 - e2 * dv1) * inv;
-        sp.dPdv = (e2 * du1 - e1 * du2) * inv;
-    }
+    const std::array<Vec3, 2>& tangents = uv_tangents_[hit.object][hit.prim];
+    sp.dPdu = tangents[0];
+    sp.dPdv = tangents[1];
     return sp;
 }
 

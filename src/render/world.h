@@ -4,6 +4,7 @@
 // material may emit, sampled uniformly by area for next-event estimation).
 #include <embree3/rtcore.h>
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -14,7 +15,8 @@
 namespace cl::render {
 
 struct Hit {
-    uint32_t object = 0, prim = 0;
+    static constexpr uint32_t kMiss = ~0u;  // `object` of a ray that found nothing
+    uint32_t object = kMiss, prim = 0;
     float t = 0, b1 = 0, b2 = 0;  // Embree barycentrics: P = (1-b1-b2) p0 + b1 p1 + b2 p2
 };
 
@@ -34,7 +36,18 @@ public:
     World(const World&) = delete;
     World& operator=(const World&) = delete;
 
+    // The camera rays of one pixel block, traced together by intersect_coherent.
+    static constexpr int kPacketSize = 16;
+
     bool intersect(Vec3 o, Vec3 d, float tmax, Hit& hit) const;
+    // Traces n <= kPacketSize rays from one origin without a distance limit as one
+    // coherent Embree packet (camera rays of neighbouring pixels): hits[i].object is
+    // Hit::kMiss where ray i found nothing. Same hits as n calls of intersect.
+    void intersect_coherent(Vec3 o, const Vec3* dirs, int n, Hit* hits) const;
+    // n <= kPacketSize independent rays without a distance limit, as one packet.
+    void intersect_packet(const Vec3* origins, const Vec3* dirs, int n, Hit* hits) const;
+    // occluded[i] for n <= kPacketSize segments (origins[i], dirs[i], tmax[i]), as one packet.
+    void occluded_packet(const Vec3* origins, const Vec3* dirs, const float* tmax, int n, bool* occluded) const;
     bool occluded(Vec3 o, Vec3 d, float tmax) const;
     ShadingPoint shading_point(const Hit& hit, Vec3 ray_dir) const;
     const ClosurePlan& plan(uint32_t object) const { return *plans_[object]; }
@@ -68,7 +81,9 @@ private:
     std::vector<AreaLight> area_lights_;
     std::vector<float> inv_area_;
     std::vector<std::vector<Vec3>> face_normals_;
+    std::vector<std::vector<std::array<Vec3, 2>>> uv_tangents_;  // dPdu, dPdv per triangle
     bool has_pass_through_ = false;
+    bool empty_ = true;  // no triangle: every ray misses, Embree is not asked
 };
 
 }  // namespace cl::render

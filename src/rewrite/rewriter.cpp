@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <stdexcept>
 
 #include "rewrite/template_eval.h"
@@ -37,8 +38,12 @@ struct Scratch {
 // neither may the bindings (a sign of zero would otherwise leak across rules).
 Val canonical(Val v) {
     if (v.is_const)
-        for (float& x : v.c.v)
-            if (x == 0.0f) x = 0.0f;
+        for (float& x : v.c.v) {
+            // Clears the sign bit of a zero only: a mask, not a branch per lane.
+            uint32_t b = std::bit_cast<uint32_t>(x);
+            b &= (b << 1) == 0 ? 0u : ~0u;
+            x = std::bit_cast<float>(b);
+        }
     return v;
 }
 
@@ -61,7 +66,10 @@ public:
     }
 
     static Scratch& prepare(Scratch& s, const RuleSet& rs, const RewriteOptions& opt) {
-        s.consts.assign(rs.consts.size(), kNoTerm);
+        // Every entry is kNoTerm between passes: reset what the last pass set.
+        for (uint32_t i : s.memo.consts_set()) s.consts[i] = kNoTerm;
+        s.memo.consts_set().clear();
+        if (s.consts.size() < rs.consts.size()) s.consts.resize(rs.consts.size(), kNoTerm);
         s.slots.resize(kMaxSlots);
         s.option_values.resize(rs.options.size());
         for (size_t i = 0; i < rs.options.size(); ++i) s.option_values[i] = rs.options[i].value;

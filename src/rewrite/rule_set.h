@@ -20,6 +20,8 @@
 #include <vector>
 
 #include "algebra/catalog.h"
+#include "algebra/fold.h"
+#include "algebra/term.h"
 #include "algebra/types.h"
 #include "core/diagnostics.h"
 
@@ -60,6 +62,63 @@ struct TNode {
     uint32_t kids = 0;  // index into RuleSet::tkids
     int32_t a = 0;
     TMemo memo = TMemo::None;
+};
+
+// ---- template programs: the pure parts of templates as flat code ----------------
+// A pure template node (arithmetic, conversions, selects and same() over slots,
+// numeric constants, options and globals) is also compiled to a program: its DAG in
+// post-order, one register per node, a select as a branch over its two arms
+// (template_program.cpp). The evaluator runs it in one loop instead of a recursive
+// walk, in the walk's order, so it builds the same terms in the same order; a select
+// on a varying condition is built by the walk (TemplateEval::run).
+// A value during evaluation: a term, a constant, or both (template_eval.h).
+struct Val {
+    TermId id = kNoTerm;  // the term, when there is one
+    bool is_const = false;
+    FoldValue c;          // the value when is_const (type, broadcast scalars)
+};
+
+// An operand names a register, a slot or a numeric constant: the bank in the top two
+// bits, the index in the others. Slots and constants are read where they lie.
+constexpr uint16_t kOperandRegister = 0, kOperandSlot = 1, kOperandConst = 2;
+constexpr uint16_t kOperandIndexBits = 14;
+constexpr uint16_t operand(uint16_t bank, uint32_t index) { return uint16_t((bank << kOperandIndexBits) | index); }
+
+enum class POp : uint8_t {
+    Option,   // a: option index
+    Global,   // a: GlobalId
+    Call,     // a: Fn; n arguments in src
+    // The commonest folds of a float or triple Call, as fold_call does them (lane by
+    // lane; luminance of a float result); a Call when they do not fold.
+    Add, Sub, Mul, Div, Min, Max, Pow, Neg, Sqrt, Clamp, Mix, Luminance,
+    Convert,  // src[0] converted to type
+    Same,     // src[0], src[1]
+    Branch,   // jump to a if src[0] is a zero constant; on a varying one, the walk
+              // builds the select (RuleSet::pselects[src[1]]) into dst
+    Jump,     // jump to a
+    Move,     // dst = src[0]
+};
+// dst is a register; src are operands.
+
+struct PInstr {
+    POp op = POp::Move;
+    Type type = Type::Float;
+    uint8_t n = 0;
+    uint16_t dst = 0;
+    uint16_t src[3] = {0, 0, 0};
+    int32_t a = 0;
+};
+
+// A select of a program: its template node, and where its code ends.
+struct PSelect {
+    uint32_t node = 0;
+    uint32_t end = 0;
+};
+
+struct TProgram {
+    uint32_t begin = 0;   // index into RuleSet::pcode
+    uint32_t count = 0;
+    uint16_t result = 0;  // the operand of the root's value
 };
 
 struct ConstValue {
@@ -165,6 +224,14 @@ public:
     std::vector<TNode> tnodes;
     std::vector<uint32_t> tkids;
     std::vector<ConstValue> consts;
+    // Programs (empty for a rule set compiled without optimisation): tprogram has one
+    // entry per template node, the index of its program or -1.
+    std::vector<int32_t> tprogram;
+    std::vector<TProgram> programs;
+    std::vector<PInstr> pcode;
+    std::vector<PSelect> pselects;
+    std::vector<Val> pconsts;  // the numeric constants as the evaluator folds them
+    uint32_t pregisters = 0;         // the most registers a program uses
 
     // Tables. leaf has one cell per catalog closure plus one (the last) for opaque
     // closures; scale has one per state; add and layer are states x states.

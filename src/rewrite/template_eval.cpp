@@ -95,6 +95,16 @@ bool fold_call(Fn fn, Type t, std::span<const FoldValue> args, FoldValue& out) {
 }
 
 bool fold_convert(const FoldValue& x, Type t, FoldValue& out) {
+    static const bool cast_folds = builtin_info(Fn::Cast).foldable;
+    if (cast_folds && is_triple(t) && x.type != Type::String) {
+        // fold_builtin's cast to a triple, without its dispatch: scalars broadcast,
+        // triples copy, and NaN/Inf do not fold.
+        const bool triple = is_triple(x.type);
+        for (int l = 0; l < 3; ++l) out.v[l] = x.v[triple ? l : 0];
+        if (!std::isfinite(out.v[0]) || !std::isfinite(out.v[1]) || !std::isfinite(out.v[2])) return false;
+        out.type = t;
+        return true;
+    }
     if (!fold_builtin(Fn::Cast, t, std::span<const FoldValue>(&x, 1), out)) return false;
     out.type = t;
     out = normalised(out);
@@ -131,8 +141,198 @@ uint32_t TemplateMemo::next() {
 
 TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, const double* option_values,
                            TemplateMemo& memo)
-    : m_(m), rs_(rs), consts_(const_cache), option_values_(option_values), memo_(memo) {
+    : m_(m),
+      rs_(rs),
+      consts_(const_cache),
+      option_values_(option_values),
+      memo_(memo),
+      programs_(rs.tprogram.data()),
+      nprograms_(rs.tprogram.size()),
+      regs_(memo.registers(rs.pregisters)) {
     std::fill(std::begin(globals_), std::end(globals_), kNoTerm);
+}
+
+namespace {
+
+// One lane-wise fold of N constants, as fold_lanewise does it for a float or triple
+// result: the lanes of the result type, scalars broadcast, no NaN or Inf.
+template <size_t N, class F>
+inline bool fold_lanes(const PInstr& in, const Val* const* bank, Val& d, F f) {
+    const Val* a[N];
+    for (size_t i = 0; i < N; ++i) {
+        a[i] = &bank[in.src[i] >> kOperandIndexBits][in.src[i] & ((1u << kOperandIndexBits) - 1)];
+        if (!a[i]->is_const) return false;
+    }
+    const Type t = in.type;
+    auto lane = [&](int l) {
+        if constexpr (N == 1) return f(a[0]->c.v[l]);
+        else if constexpr (N == 2) return f(a[0]->c.v[l], a[1]->c.v[l]);
+        else return f(a[0]->c.v[l], a[1]->c.v[l], a[2]->c.v[l]);
+    };
+    // Written in place: d is the instruction's own register, never an operand, and a
+    // fold that fails leaves it to run_call, which overwrites all of it.
+    float* r = d.c.v;
+    r[0] = lane(0);
+    if (is_triple(t)) {
+        r[1] = lane(1);
+        r[2] = lane(2);
+    } else {
+        r[1] = r[2] = r[0];
+    }
+    if (!std::isfinite(r[0]) || !std::isfinite(r[1]) || !std::isfinite(r[2])) return false;
+    d.c.type = t;
+    d.id = kNoTerm;
+    d.is_const = true;
+    return true;
+}
+
+// luminance() to a float, as fold_builtin and fold_call give it.
+inline bool fold_luminance(const Val& a, Val& d) {
+    if (!a.is_const) return false;
+    float x = k::luminance({a.c.v[0], a.c.v[1], a.c.v[2]});
+    if (!std::isfinite(x)) return false;
+    d.id = kNoTerm;
+    d.is_const = true;
+    d.c.type = Type::Float;
+    d.c.v[0] = d.c.v[1] = d.c.v[2] = x;
+    return true;
+}
+
+}  // namespace
+
+// A program computes what the walk computes, in the walk's order: post-order, the
+// arguments of a call that does not fold made terms left to right, and only the taken
+// arm of a select. So the terms it builds, and their order, are the walk's. A select
+// on a varying condition is built by the walk itself, at the point where the walk
+// builds it (its condition, computed again, finds the terms the program built).
+Val TemplateEval::run(const TProgram& p) {
+    const PInstr* code = rs_.pcode.data() + p.begin;
+    Val* r = regs_;
+    // The banks of the operands, in the order of kOperandRegister, Slot and Const.
+    const Val* bank[3] = {r, slots_, rs_.pconsts.data()};
+    auto opnd = [&](uint16_t x) -> const Val& { return bank[x >> kOperandIndexBits][x & ((1u << kOperandIndexBits) - 1)]; };
+    for (uint32_t pc = 0; pc < p.count;) {
+        const PInstr& in = code[pc++];
+        switch (in.op) {
+            case POp::Option: {
+                float f[3] = {float(option_values_[in.a]), 0, 0};
+                r[in.dst] = const_val(Type::Float, f);
+                break;
+            }
+            case POp::Global: {
+                TermId& g = globals_[in.a];
+                if (g == kNoTerm) g = m_.global(GlobalId(in.a));
+                r[in.dst] = of_term(g);
+                break;
+            }
+            case POp::Call: run_call(in, bank); break;
+#define CL_FOLD(OP, N, KERNEL)                                                 \
+    case POp::OP:                                                              \
+        if (!fold_lanes<N>(in, bank, r[in.dst], KERNEL)) run_call(in, bank);   \
+        break;
+            CL_FOLD(Add, 2, k::add)
+            CL_FOLD(Sub, 2, k::sub)
+            CL_FOLD(Mul, 2, k::mul)
+            CL_FOLD(Div, 2, k::div)
+            CL_FOLD(Min, 2, k::min_)
+            CL_FOLD(Max, 2, k::max_)
+            CL_FOLD(Pow, 2, k::pow_)
+            CL_FOLD(Neg, 1, k::neg)
+            CL_FOLD(Sqrt, 1, k::sqrt_)
+            CL_FOLD(Clamp, 3, k::clamp)
+            CL_FOLD(Mix, 3, k::mix)
+#undef CL_FOLD
+            case POp::Luminance:
+                if (!fold_luminance(opnd(in.src[0]), r[in.dst])) run_call(in, bank);
+                break;
+            case POp::Convert: {
+                const Val& x = opnd(in.src[0]);
+                if (x.is_const ? x.c.type == in.type : m_.term(x.id).type == in.type) {
+                    r[in.dst] = x;
+                    break;
+                }
+                if (x.is_const) {
+                    Val v;
+                    v.is_const = true;
+                    if (fold_convert(x.c, in.type, v.c)) {
+                        r[in.dst] = v;
+                        break;
+                    }
+                }
+                TermId id = operand_term(in.src[0], bank);
+                r[in.dst] = of_term(m_.convert(id, in.type));
+                break;
+            }
+            case POp::Same: {
+                float f[3] = {same_value(opnd(in.src[0]), opnd(in.src[1])) ? 1.0f : 0.0f, 0, 0};
+                r[in.dst] = const_val(Type::Int, f);
+                break;
+            }
+            case POp::Branch: {
+                const Val& c = opnd(in.src[0]);
+                if (!c.is_const) {
+                    // Where the walk would build the select (its condition's term, both
+                    // arms, the select), it does; the program goes on after it.
+                    const PSelect& sel = rs_.pselects[in.src[1]];
+                    walking_ = true;
+                    r[in.dst] = compute(rs_.tnodes[sel.node]);
+                    walking_ = false;
+                    pc = sel.end;
+                    break;
+                }
+                if (!(c.c.v[0] != 0)) pc = uint32_t(in.a);
+                break;
+            }
+            case POp::Jump: pc = uint32_t(in.a); break;
+            case POp::Move: r[in.dst] = opnd(in.src[0]); break;
+        }
+    }
+    return opnd(p.result);
+}
+
+TermId TemplateEval::operand_term(uint16_t x, const Val* const* bank) {
+    const uint32_t i = x & ((1u << kOperandIndexBits) - 1);
+    // A register keeps its term, as the memo keeps a node's; slots and constants are
+    // read-only here, and interning them again finds the same term.
+    if ((x >> kOperandIndexBits) == kOperandRegister) {
+        Val& v = regs_[i];
+        if (v.id == kNoTerm) v.id = term(v);
+        return v.id;
+    }
+    const Val& v = bank[x >> kOperandIndexBits][i];
+    return v.id != kNoTerm ? v.id : term(v);
+}
+
+void TemplateEval::run_call(const PInstr& in, const Val* const* bank) {
+    const size_t n = in.n;
+    bool all_const = true;
+    FoldValue a[3];
+    for (size_t i = 0; i < n; ++i) {
+        const Val& x = bank[in.src[i] >> kOperandIndexBits][in.src[i] & ((1u << kOperandIndexBits) - 1)];
+        all_const = all_const && x.is_const;
+        a[i] = x.c;
+    }
+    const Fn fn = Fn(in.a);
+    if (all_const) {
+        Val v;
+        v.is_const = true;
+        if (fold_call(fn, in.type, std::span<const FoldValue>(a, n), v.c)) {
+            regs_[in.dst] = v;
+            return;
+        }
+    }
+    TermId ids[3];
+    for (size_t i = 0; i < n; ++i) ids[i] = operand_term(in.src[i], bank);
+    regs_[in.dst] = make_call(fn, in.type, ids, n);
+}
+
+Val TemplateEval::make_call(Fn fn, Type t, const TermId* ids, size_t n) {
+    if ((fn == Fn::Eq || fn == Fn::Ne) && n == 2 && m_.term(ids[0]).type == Type::String) {
+        // Strings are interned, so equal constants are the same term.
+        bool both_const = m_.is_const(ids[0]) && m_.is_const(ids[1]);
+        if (ids[0] == ids[1] || both_const) return of_term(m_.const_int((ids[0] == ids[1]) == (fn == Fn::Eq)));
+    }
+    return of_term(m_.call(fn, t, std::span<const TermId>(ids, n)));
 }
 
 Val TemplateEval::of_term(TermId t) const {
@@ -159,6 +359,7 @@ TermId TemplateEval::term(const Val& v) {
 TermId TemplateEval::constant(int32_t index) {
     TermId& c = consts_[index];
     if (c != kNoTerm) return c;
+    memo_.consts_set().push_back(uint32_t(index));
     const ConstValue& v = rs_.consts[index];
     switch (v.type) {
         case Type::Int: c = m_.const_int(v.i); break;
@@ -277,12 +478,7 @@ Val TemplateEval::call_n(const TNode& t, const uint32_t* k) {
     }
     TermId ids[N];
     for (size_t i = 0; i < n; ++i) ids[i] = term_at(k[i], a[i]);
-    if ((fn == Fn::Eq || fn == Fn::Ne) && n == 2 && m_.term(ids[0]).type == Type::String) {
-        // Strings are interned, so equal constants are the same term.
-        bool both_const = m_.is_const(ids[0]) && m_.is_const(ids[1]);
-        if (ids[0] == ids[1] || both_const) return of_term(m_.const_int((ids[0] == ids[1]) == (fn == Fn::Eq)));
-    }
-    return of_term(m_.call(fn, t.type, std::span<const TermId>(ids, n)));
+    return make_call(fn, t.type, ids, n);
 }
 
 Val TemplateEval::scale(const uint32_t* k) {

@@ -23,12 +23,6 @@
 
 namespace cl::rw {
 
-struct Val {
-    TermId id = kNoTerm;  // the term, when there is one
-    bool is_const = false;
-    FoldValue c;          // the value when is_const (type, broadcast scalars)
-};
-
 // Whether two values would be the same term: equal constants (hash-consing merges
 // them) or the identical term.
 bool same_value(const Val& a, const Val& b);
@@ -53,6 +47,16 @@ public:
     // Starts one rule application (or realisation): new slot values.
     void begin_application() { app_ = next(); }
 
+    // Room for the registers of the rule set's programs.
+    Val* registers(size_t n) {
+        if (regs_.size() < n) regs_.resize(n);
+        return regs_.data();
+    }
+
+    // The entries of the caller's constant cache that the evaluator set, so that the
+    // next pass resets only those (a string constant's term belongs to one material).
+    std::vector<uint32_t>& consts_set() { return consts_set_; }
+
     bool has(uint32_t node, TMemo m) const { return stamp_[node] == current(m); }
     Val& get(uint32_t node) { return val_[node]; }
     void put(uint32_t node, TMemo m, const Val& v) {
@@ -66,6 +70,8 @@ private:
 
     std::vector<uint32_t> stamp_;
     std::vector<Val> val_;
+    std::vector<Val> regs_;
+    std::vector<uint32_t> consts_set_;
     uint32_t clock_ = 0, pass_ = 0, app_ = 0;
 };
 
@@ -80,9 +86,9 @@ public:
     Val val(uint32_t node) {
         const TNode& t = rs_.tnodes[node];
         if (t.op == TOp::Slot) return slots_[t.a];
-        if (t.memo == TMemo::None) return compute(t);
+        if (t.memo == TMemo::None) return compute_node(node, t);
         if (memo_.has(node, t.memo)) return memo_.get(node);
-        Val v = compute(t);
+        Val v = compute_node(node, t);
         memo_.put(node, t.memo, v);
         return v;
     }
@@ -100,7 +106,22 @@ private:
         if (t.memo != TMemo::None && memo_.has(node, t.memo)) memo_.get(node).id = id;
         return id;
     }
+    // The node's program when it has one, else the walk. walking_: the walk of a
+    // select on a varying condition, inside a program, whose pure descendants must
+    // not start programs of their own (the program's registers are in use).
+    Val compute_node(uint32_t node, const TNode& t) {
+        if (node < nprograms_ && programs_[node] >= 0 && !walking_) return run(rs_.programs[size_t(programs_[node])]);
+        return compute(t);
+    }
+    // Runs a program: the walk's result, and the walk's terms in the walk's order.
+    Val run(const TProgram& p);
     Val compute(const TNode& t);
+    // A Call instruction that the fast folds did not take; bank: the operand banks.
+    void run_call(const PInstr& in, const Val* const* bank);
+    // The term of an operand's value.
+    TermId operand_term(uint16_t x, const Val* const* bank);
+    // A call that did not fold, on its arguments' terms.
+    Val make_call(Fn fn, Type t, const TermId* ids, size_t n);
     template <size_t N>
     Val call_n(const TNode& t, const uint32_t* kids);
     TermId constant(int32_t index);
@@ -113,6 +134,10 @@ private:
     const double* option_values_;
     TemplateMemo& memo_;
     const Val* slots_ = nullptr;
+    const int32_t* programs_;  // RuleSet::tprogram
+    size_t nprograms_;
+    Val* regs_;
+    bool walking_ = false;
     TermId globals_[size_t(GlobalId::Count)];
 };
 

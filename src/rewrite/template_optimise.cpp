@@ -58,6 +58,7 @@ public:
             for (Field& f : nf.fields) f.default_tmpl = canon_[f.default_tmpl];
         }
         assign_memo();
+        compile_template_programs(rs_);
     }
 
 private:

@@ -13,8 +13,9 @@
 //
 // The load average is printed before and after (the machine may be shared).
 //
-// Usage: bench_bake [runs=5] [threads=2] [size=2048] [all|compute]
+// Usage: bench_bake [runs=5] [threads=2] [size=2048] [all|compute|e2e]
 //   compute: only the compute-only figures (quick, for work on the evaluator)
+//   e2e: only the end-to-end table (for work on the baker's I/O)
 #include <OpenImageIO/imageio.h>
 #include <Imath/half.h>
 #include <fmt/format.h>
@@ -238,7 +239,8 @@ int main(int argc, char** argv) {
     const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
     const int threads = argc > 2 ? std::max(1, std::atoi(argv[2])) : 2;
     const int size = argc > 3 ? std::max(16, std::atoi(argv[3])) : 2048;
-    const bool compute_only_mode = argc > 4 && std::string(argv[4]) == "compute";
+    const std::string mode = argc > 4 ? argv[4] : "all";
+    const bool compute_only_mode = mode == "compute", e2e_only_mode = mode == "e2e";
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, size_t(threads));
     OIIO::attribute("threads", threads);
     OIIO::attribute("exr_threads", threads);
@@ -306,6 +308,11 @@ int main(int argc, char** argv) {
     }
     fmt::print("  goal: cl/floor <= 1.2 (about 2x oiiotool with zip, 3x uncompressed)\n\n");
 
+    if (e2e_only_mode) {
+        fmt::print("load average at end: {}\n", load_average());
+        fs::remove_all(dir);
+        return 0;
+    }
     // Compute only: inputs resident (a warm-up run loads them), no file output. In
     // braces: by the workers' own CPU time x threads (median of runs), the figure an
     // idle machine would show by wall clock.

@@ -3,6 +3,9 @@
 // rays/s on 2 threads; a minimal diffuse path tracer: ~9 M paths/s of 3 segments), and
 // the time our tracer would need at each case's spp against Mitsuba 3's recorded time
 // (and their ratio), and a hash of the image: it must be the same for 1 and 2 threads.
+// Each case is rendered once more on 2 threads ray by ray (RenderOptions::ray_by_ray,
+// the loop before pixel blocks traced as packets): its CPU time against the packet
+// loop's is the speed-up, and its image must equal the packet loop's.
 //   bench_render [--spp N] [--runs R] [--case NAME]...
 // CPU seconds are printed next to wall seconds: on a shared machine wall time includes
 // waiting for the cores, and the CPU-based rate is the one to compare.
@@ -16,6 +19,8 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "render/agreement.h"
 #include "render/material_loader.h"
@@ -52,7 +57,7 @@ size_t image_hash(const render::ImageRgb& img) {
         std::string_view(reinterpret_cast<const char*>(img.data.data()), img.data.size() * sizeof(float)));
 }
 
-Measure median_run(const render::World& world, int spp, int threads, int runs) {
+Measure median_run(const render::World& world, int spp, int threads, int runs, bool ray_by_ray = false) {
     std::vector<Measure> ms;
     for (int r = 0; r < runs; ++r) {
         render::RenderOptions opt;
@@ -60,6 +65,7 @@ Measure median_run(const render::World& world, int spp, int threads, int runs) {
         opt.threads = threads;
         opt.seed = 0;  // the same image every run, so its hash can be compared across thread counts
         opt.progress = false;
+        opt.ray_by_ray = ray_by_ray;
         render::RenderStats st;
         double c0 = cpu_seconds();
         render::ImageRgb img = render::render(world, opt, &st);
@@ -95,6 +101,7 @@ int main(int argc, char** argv) {
     std::printf("%-26s %3s %8s %8s %10s %10s %10s %10s %8s %8s %12s %12s %9s %18s\n", "scene", "thr", "wall s", "cpu s",
                 "Msamp/s", "Mrays/s", "Msamp/cpu", "Mrays/cpu", "vs26M", "vs9M", "t@ref spp", "Mitsuba s", "ours/Mts",
                 "image hash");
+    std::vector<std::string> packet_lines;
     bool all_same = true;
     for (const std::string& name : cases) {
         // "diffuse3": the furnace scene cut to 3 segments, the minimal path tracer's workload.
@@ -113,6 +120,7 @@ int main(int argc, char** argv) {
         bool have_ref = render::load_reference_case(ref_dir, file, ref, err);
         render::World world(*scene, eval::CompileOptions{});
         size_t first_hash = 0;
+        double packet_cpu = 0;
         for (int threads : {1, 2}) {
             Measure m = median_run(world, spp, threads, runs);
             // Idle-machine rates: per CPU-second times the threads that would run.
@@ -121,6 +129,7 @@ int main(int argc, char** argv) {
             double t_ref = have_ref && !diffuse3 ? m.samples / sps_cpu * double(ref.spp) / spp : 0;
             double t_mts = have_ref && !diffuse3 ? ref.reference_seconds : 0.0;
             if (threads == 1) first_hash = m.hash;
+            packet_cpu = m.cpu;
             bool same = m.hash == first_hash;
             all_same = all_same && same;
             std::printf("%-26s %3d %8.2f %8.2f %10.3f %10.3f %10.3f %10.3f %8.3f %8.3f %12.1f %12.1f %9.2f %016zx%s\n",
@@ -129,9 +138,17 @@ int main(int argc, char** argv) {
                         t_mts > 0 ? t_ref / t_mts : 0.0, m.hash, same ? "" : " DIFFERS");
             std::fflush(stdout);
         }
+        Measure r = median_run(world, spp, 2, runs, true);
+        bool same = r.hash == first_hash;
+        all_same = all_same && same;
+        packet_lines.push_back(fmt::format("{:<26} {:>10.2f} {:>10.2f} {:>8.2f} {:>10}", name, r.cpu, packet_cpu,
+                                           r.cpu / packet_cpu, same ? "yes" : "NO"));
     }
+    std::printf("\nray by ray (2 threads) against pixel blocks as packets, same binary and run:\n");
+    std::printf("%-26s %10s %10s %8s %10s\n", "scene", "rbr cpu s", "pkt cpu s", "speed-up", "same image");
+    for (const std::string& line : packet_lines) std::printf("%s\n", line.c_str());
     std::printf("load average at end: %s\n", load_average().c_str());
-    std::printf("images bit-identical for 1 and 2 threads: %s\n", all_same ? "yes" : "NO");
+    std::printf("images bit-identical for 1 and 2 threads and ray by ray: %s\n", all_same ? "yes" : "NO");
     std::printf("M*/cpu = per CPU-second x threads (the rate on an otherwise idle machine);\n"
                 "vs26M = (Mrays/cpu) / 26 (raw Embree), vs9M = (Msamp/cpu) / 9 (minimal 3-segment path tracer);\n"
                 "t@ref spp = idle-machine time extrapolated to the case's spp, to compare with Mitsuba's;\n"

@@ -103,6 +103,33 @@ TEST_CASE("render: bit-identical images for any thread count", "[integrator]") {
     CHECK(render::render(*l->world, opt).data != a.data);
 }
 
+TEST_CASE("render: packets of pixel blocks give the ray-by-ray image bit for bit", "[integrator]") {
+    // The block loop interleaves 16 paths and traces their rays as Embree packets; each
+    // pixel's random numbers and sums keep their order, so nothing may change. A film
+    // of 30 x 29 leaves partial tiles and blocks; glass gives long paths, max_depth 3
+    // cuts paths in the middle, and an odd spp ends pixels at different steps.
+    const std::string env = R"({"type": "constant", "radiance": [0.5, 0.7, 1]})";
+    for (auto [expr, depth] : {std::pair<std::string, int>{R"(0.5 * conductor_bsdf(N, vector(0), 0.3, 0.3, color(0.2), color(3), \"ggx\") + color(0.3) * diffuse(N))", 64},
+                               {R"(dielectric_bsdf(N, vector(0), color(1), color(1), 0.2, 0.2, 1.5, \"ggx\"))", 64},
+                               {"color(0.8) * diffuse(N)", 3}}) {
+        auto l = load(write_scene("packets.json", sphere_scene(expr, env, depth)));
+        INFO(expr);
+        REQUIRE(l->world);
+        RenderOptions opt;
+        opt.progress = false;
+        opt.width = 30;
+        opt.height = 29;
+        opt.spp = 5;
+        RenderStats packets, rays;
+        ImageRgb a = render::render(*l->world, opt, &packets);
+        opt.ray_by_ray = true;
+        ImageRgb b = render::render(*l->world, opt, &rays);
+        CHECK(a.data == b.data);
+        CHECK(packets.rays == rays.rays);
+        CHECK(packets.rays > packets.samples);
+    }
+}
+
 TEST_CASE("closure plan: weights, sums, layers and emission", "[plan]") {
     SourceManager sm;
     Diagnostics diag(sm);

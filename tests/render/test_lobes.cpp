@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <set>
 
 #include "chi2.h"
@@ -171,4 +172,57 @@ TEST_CASE("lobes: extremes never give NaN, Inf or negative values", "[lobes][ext
                     }
                 }
     CHECK(checked > 10000);
+}
+
+// The fused eval_pdf of the microfacet lobes must give eval() and pdf() bit for bit,
+// so the mixture's NEE value is unchanged by the fusion.
+TEST_CASE("lobes: microfacet eval_pdf equals eval and pdf bit for bit", "[lobes]") {
+    Rng rng(17, 2);
+    size_t compared = 0, mismatches = 0;
+    for (float rough : {1e-3f, 0.05f, 0.3f, 1.0f})
+        for (float ior : {1.0f, 1.0001f, 1.5f, 50.0f})
+            for (const NamedLobe& l : lobe_catalog(rough, ior)) {
+                const auto* m = std::get_if<MicrofacetLobe>(&l.model);
+                if (!m) continue;
+                for (int k = 0; k < 500; ++k) {
+                    Vec3 wi = normalize(Vec3(2 * rng.next() - 1, 2 * rng.next() - 1, 2 * rng.next() - 1));
+                    Vec3 wo = normalize(Vec3(2 * rng.next() - 1, 2 * rng.next() - 1, 2 * rng.next() - 1));
+                    float p = -1;
+                    Rgb f = m->eval_pdf(wi, wo, &p);
+                    Rgb f_ref = m->eval(wi, wo);
+                    float p_ref = m->pdf(wi, wo);
+                    bool same = std::memcmp(&f, &f_ref, sizeof f) == 0 && std::memcmp(&p, &p_ref, sizeof p) == 0;
+                    if (!same) ++mismatches;
+                    ++compared;
+                }
+            }
+    CHECK(compared > 10000);
+    CHECK(mismatches == 0);
+}
+
+// A BSDF with one smooth lobe returns the lobe's own weight and density from sample()
+// (no second mixture evaluation); they must agree with the mixture's eval and pdf.
+TEST_CASE("bsdf: single-lobe sample agrees with the mixture eval and pdf", "[lobes]") {
+    Rng rng(23, 4);
+    size_t checked = 0;
+    for (const NamedLobe& l : lobe_catalog(0.3f, 1.5f)) {
+        if (l.delta) continue;
+        Bsdf bsdf;
+        bsdf.clear();
+        bsdf.add(Lobe{Frame(normalize(Vec3(0.2f, -0.1f, 1.0f))), l.model}, Rgb(0.7f, 0.5f, 0.2f));
+        Vec3 wi = normalize(Vec3(0.3f, 0.4f, 0.8f));
+        bsdf.prepare(wi);
+        for (int k = 0; k < 200; ++k) {
+            BsdfSample s;
+            Vec3 u(rng.next(), rng.next(), rng.next());
+            if (!bsdf.sample(wi, rng.next(), u, s)) continue;
+            float pdf;
+            Rgb f = bsdf.eval(wi, s.wo, &pdf);
+            INFO(l.name);
+            REQUIRE(s.pdf == Approx(pdf).epsilon(2e-3));
+            for (int c = 0; c < 3; ++c) REQUIRE(s.weight[c] == Approx(f[c] / pdf).epsilon(2e-3).margin(1e-6));
+            ++checked;
+        }
+    }
+    CHECK(checked > 1000);
 }

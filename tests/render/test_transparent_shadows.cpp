@@ -112,3 +112,22 @@ TEST_CASE("direct light reaches the ground through a cutout with its weight", "[
     Rgb open_all = umbra_mean("", 64), clear_all = umbra_mean("transparent()", 64);
     CHECK(clear_all.x == Approx(open_all.x).epsilon(0.03));
 }
+
+TEST_CASE("area lights: packets of pixel blocks give the ray-by-ray image bit for bit", "[integrator][transparent]") {
+    // An opaque blocker: shadow rays of finite length go to Embree as packets. A cutout:
+    // shadow rays are traced at once, surface by surface.
+    for (const char* blocker : {"color(0.5) * diffuse(N)", "color(0.5) * transparent() + color(0.3) * diffuse(N)"}) {
+        INFO(blocker);
+        auto l = load(blocker_scene(blocker, 64));
+        REQUIRE(l->world);
+        RenderOptions opt;
+        opt.progress = false;
+        opt.spp = 3;
+        RenderStats packets, rays;
+        ImageRgb a = render::render(*l->world, opt, &packets);
+        opt.ray_by_ray = true;
+        ImageRgb b = render::render(*l->world, opt, &rays);
+        CHECK(a.data == b.data);
+        CHECK(packets.rays == rays.rays);
+    }
+}

@@ -187,3 +187,52 @@ TEST_CASE("lane-wise folds give fold_builtin's values bit for bit") {
     CHECK(folded > 3000);
     CHECK(refused > 0);  // the NaN/Inf rule was exercised
 }
+
+TEST_CASE("template programs build what the walk builds, also on varying values") {
+    SourceManager sm;
+    Diagnostics diag(sm);
+    // Varying weights and differing normals: the blends of normals and roughness then
+    // select on varying conditions, which the programs hand back to the walk, and their
+    // calls on varying values build terms in the walk's order.
+    const char* exprs[] = {
+        "u * diffuse(N) + v * diffuse(normalize(N + dPdu))",
+        "u * microfacet(\"ggx\", N, 0.2 + 0.3 * v, 1.5, 0) + 0.5 * diffuse(normalize(N + dPdv))",
+        "layer(u * dielectric_bsdf(N, vector(0), color(1), color(0), 0.1, 0.1, 1.5, \"ggx\"), "
+        "v * diffuse(normalize(N + dPdu)))",
+        "layer(dielectric_bsdf(N, vector(0), color(1), color(0), 0.1 * u, 0.1, 1.5, \"ggx\"), color(u, v, 0.5) * diffuse(N))",
+        "mix(phong(N, 10 + 20 * u), diffuse(N), v) + 0.25 * emission()",
+        "0.5 * phong(N, 5) + 0.5 * diffuse(N) + u * transparent()",
+    };
+    std::vector<std::unique_ptr<Material>> inputs;
+    for (const char* e : exprs) {
+        auto m = load_expression(e, sm, diag);
+        INFO(e);
+        REQUIRE(m);
+        inputs.push_back(std::move(m));
+    }
+    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+        auto fast = load_rule_set(rules_path_for_target(name), sm, diag);
+        auto plain = reference_rule_set(name, sm, diag);
+        REQUIRE(fast);
+        REQUIRE(!fast->programs.empty());
+        CHECK(plain->programs.empty());
+        // Every jump stays inside its program and every register inside the file.
+        for (const TProgram& p : fast->programs) {
+            for (uint32_t i = 0; i < p.count; ++i) {
+                const PInstr& in = fast->pcode[p.begin + i];
+                if (in.op == POp::Branch || in.op == POp::Jump) REQUIRE(uint32_t(in.a) <= p.count);
+                REQUIRE(in.dst < fast->pregisters);
+            }
+        }
+        RewriteOptions defaults, overridden;
+        overridden.overrides = {{"merge_normals", 0.0}};
+        for (const RewriteOptions* opt : {&defaults, &overridden}) {
+            for (size_t i = 0; i < inputs.size(); ++i) {
+                RewriteResult a = rewrite(*inputs[i], *fast, *opt);
+                RewriteResult b = rewrite(*inputs[i], *plain, *opt);
+                require_same_arena(a.material, b.material, std::string(name) + " " + exprs[i]);
+                REQUIRE(a.form.state == b.form.state);
+            }
+        }
+    }
+}

@@ -1,0 +1,150 @@
+#include "render/plan_textures.h"
+
+#include <cfloat>
+#include <cmath>
+
+#include <OpenImageIO/texture.h>
+
+#include "eval/program.h"
+
+namespace cl::render {
+namespace {
+
+using eval::Wrap;
+
+// The wrap mode OIIO applies for `w`; Default is the file's "wrapmodes" (black when
+// the file names none), as OIIO's TextureSystem resolves it. False: not handled here.
+bool wrap_mode(Wrap w, bool t_axis, const eval::TextureCache& cache, const std::string& path, int& mode) {
+    using OT = OIIO::TextureOpt;
+    int code = OT::WrapBlack;
+    switch (w) {
+        case Wrap::Black: code = OT::WrapBlack; break;
+        case Wrap::Clamp: code = OT::WrapClamp; break;
+        case Wrap::Periodic: code = OT::WrapPeriodic; break;
+        case Wrap::Mirror: return false;
+        case Wrap::Default: {
+            const char* modes = nullptr;
+            if (cache.system()->get_texture_info(OIIO::ustring(path), 0, OIIO::ustring("wrapmodes"),
+                                                 OIIO::TypeString, &modes) &&
+                modes) {
+                OT::Wrap s = OT::WrapDefault, t = OT::WrapDefault;
+                OT::parse_wrapmodes(modes, s, t);
+                code = t_axis ? t : s;
+                if (code == OT::WrapDefault) code = OT::WrapBlack;
+            }
+            break;
+        }
+    }
+    mode = code;
+    return code == OT::WrapBlack || code == OT::WrapClamp || code == OT::WrapPeriodic;
+}
+
+}  // namespace
+
+std::optional<PlanTextures> PlanTextures::recognise(const eval::Program& program) {
+    const eval::Program::Impl& p = *program.impl();
+    const uint32_t in_u = p.input_base() + eval::kInU, in_v = p.input_base() + eval::kInV;
+    PlanTextures pt;
+    for (const eval::Instr& ins : p.code) {
+        if (ins.op == uint16_t(eval::Opc::Store)) {
+            // The stored register must be a lookup's result.
+            bool found = false;
+            for (uint32_t l = 0; l < pt.lookups_.size() && !found; ++l)
+                for (int c = 0; c < pt.lookups_[l].channels && !found; ++c)
+                    if (pt.lookups_[l].dest[c] == ins.s[0]) {
+                        pt.stores_.push_back(Store{ins.aux, l, uint32_t(c)});
+                        found = true;
+                    }
+            if (!found) return std::nullopt;
+            continue;
+        }
+        if (ins.op != uint16_t(eval::Opc::Texture) || ins.s[0] != in_u || ins.s[1] != in_v) return std::nullopt;
+        const eval::TextureOpDesc& td = p.texture_ops[ins.aux];
+        const eval::TextureOptions& o = td.opt;
+        if (td.has_derivs || td.color || o.interp != eval::Interp::Linear || o.sblur != 0 || o.tblur != 0)
+            return std::nullopt;
+        const eval::TextureInfo& info = td.cache->info(td.id);
+        if (!info.found || info.channels > 4) return std::nullopt;
+        Lookup lk;
+        int s_mode, t_mode;
+        if (!wrap_mode(o.swrap, false, *td.cache, info.path, s_mode) ||
+            !wrap_mode(o.twrap, true, *td.cache, info.path, t_mode))
+            return std::nullopt;
+        auto to_mode = [](int code) {
+            return code == OIIO::TextureOpt::WrapPeriodic ? WrapMode::Periodic
+                   : code == OIIO::TextureOpt::WrapClamp  ? WrapMode::Clamp
+                                                          : WrapMode::Black;
+        };
+        lk.swrap = to_mode(s_mode);
+        lk.twrap = to_mode(t_mode);
+        lk.planes = td.cache->level0(td.id, nullptr);
+        if (lk.planes.channels == 0) return std::nullopt;
+        lk.channels = td.channels;
+        lk.fill = o.fill;
+        // Channel selection as the evaluator's direct path: a grey file is replicated
+        // (OIIO's gray_to_rgb), channels past the file's end get the fill value.
+        for (int c = 0; c < td.channels; ++c) {
+            int src = o.firstchannel + c;
+            if (lk.planes.channels == 1 && o.firstchannel == 0) src = 0;
+            lk.src[c] = src < lk.planes.channels ? src : -1;
+            lk.dest[c] = ins.d[c];
+        }
+        pt.lookups_.push_back(lk);
+    }
+    if (pt.lookups_.empty()) return std::nullopt;
+    return pt;
+}
+
+bool PlanTextures::run(float u, float v, float* values) const {
+    // Far outside [0, 1] the texel index leaves int range: the evaluator handles those.
+    if (!(std::fabs(u) < 1e6f && std::fabs(v) < 1e6f)) return false;
+    float res[8][3];
+    const size_t nl = lookups_.size();
+    if (nl > 8) return false;
+    for (size_t l = 0; l < nl; ++l) {
+        const Lookup& lk = lookups_[l];
+        const int w = lk.planes.width, h = lk.planes.height;
+        // README 1.3 / OIIO st_to_texel: x = s W - 0.5, in float.
+        const float x = u * float(w) - 0.5f, y = v * float(h) - 0.5f;
+        const float fx0 = std::floor(x), fy0 = std::floor(y);
+        const float fx = x - fx0, fy = y - fy0;
+        int ix[2] = {int(fx0), int(fx0) + 1}, iy[2] = {int(fy0), int(fy0) + 1};
+        // Texel weights; a black-wrapped texel outside the image weighs 0.
+        float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
+        bool in_x[2] = {true, true}, in_y[2] = {true, true};
+        auto wrap = [](int i, int n, WrapMode m, bool& inside) {
+            if (i >= 0 && i < n) return i;
+            if (m == WrapMode::Periodic) return ((i % n) + n) % n;
+            if (m == WrapMode::Clamp) return i < 0 ? 0 : n - 1;
+            inside = false;
+            return 0;
+        };
+        for (int k = 0; k < 2; ++k) {
+            ix[k] = wrap(ix[k], w, lk.swrap, in_x[k]);
+            iy[k] = wrap(iy[k], h, lk.twrap, in_y[k]);
+        }
+        for (int c = 0; c < lk.channels; ++c) {
+            if (lk.src[c] < 0) {
+                res[l][c] = lk.fill;
+                continue;
+            }
+            const float* plane = lk.planes.plane[lk.src[c]];
+            float t[2][2];
+            for (int a = 0; a < 2; ++a)
+                for (int b = 0; b < 2; ++b)
+                    t[a][b] = in_y[a] && in_x[b] ? plane[size_t(iy[a]) * size_t(w) + size_t(ix[b])] : 0.0f;
+            // OIIO's bilerp: (1 - fy) ((1 - fx) t00 + fx t01) + fy ((1 - fx) t10 + fx t11).
+            res[l][c] = wy[0] * (wx[0] * t[0][0] + wx[1] * t[0][1]) + wy[1] * (wx[0] * t[1][0] + wx[1] * t[1][1]);
+        }
+    }
+    for (const Store& s : stores_) {
+        float r = res[s.lookup][s.channel];
+        // The evaluator's contract: NaN -> 0, +-Inf -> +-FLT_MAX.
+        if (std::isnan(r)) r = 0.0f;
+        else if (std::isinf(r)) r = r > 0 ? FLT_MAX : -FLT_MAX;
+        values[s.out] = r;
+    }
+    return true;
+}
+
+}  // namespace cl::render

@@ -1,0 +1,51 @@
+#pragma once
+// The per-hit shortcut for plans whose compiled program is nothing but texture(file,
+// u, v) lookups stored into roots (`texture(...) * diffuse(N)` and the like): the plan
+// then reads the resident texels itself and skips the evaluator and OIIO.
+//
+// It gives what the evaluator gives (texture.h) where the two are the same
+// computation: bilinear interpolation of MIP level 0 at x = s W - 0.5, y = t H - 0.5
+// with zero derivatives, the filtering of the reference README 1.3. So a lookup is
+// taken over only when it has no explicit derivatives, no blur, "linear"
+// interpolation, no colour conversion, wrap modes periodic, clamp or black (or the
+// file's own default, read from OIIO), and the file's level 0 is resident
+// (TextureCache::level0). Anything else keeps the evaluator. The results equal
+// OIIO's bilinear up to float rounding (tests/render/test_plan_textures.cpp).
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "eval/evaluator.h"
+#include "eval/texture.h"
+
+namespace cl::render {
+
+class PlanTextures {
+public:
+    // The shortcut for `program`, or nothing when some instruction needs the evaluator.
+    static std::optional<PlanTextures> recognise(const eval::Program& program);
+
+    // Fills values[3 * root + c] for every stored channel (the evaluator's scrub of
+    // non-finite values included). Returns false, touching nothing, when (u, v) is
+    // not finite: the caller then runs the evaluator.
+    bool run(float u, float v, float* values) const;
+
+private:
+    enum class WrapMode : uint8_t { Periodic, Clamp, Black };
+    struct Lookup {
+        eval::TextureCache::Planes planes;
+        WrapMode swrap = WrapMode::Black, twrap = WrapMode::Black;
+        int channels = 3;         // 1 or 3 results
+        int src[3] = {0, 0, 0};   // plane of each result, -1: the fill value
+        float fill = 0;
+        uint32_t dest[3] = {0, 0, 0};  // the program registers it writes
+    };
+    struct Store {
+        uint32_t out;  // 3 * root + channel
+        uint32_t lookup, channel;
+    };
+    std::vector<Lookup> lookups_;
+    std::vector<Store> stores_;
+};
+
+}  // namespace cl::render

@@ -1,0 +1,285 @@
+// Load-time compilation of the pure parts of a rule set's templates to flat programs
+// (rule_set.h, POp). Most rule applications of a material with constant parameters
+// only fold arithmetic on constants; a program does that in one loop over registers
+// instead of a recursive walk with a memo lookup per node.
+//
+// A program is built for every pure node that some evaluation can reach from outside
+// the pure region: a template root, or a child of a node that is not pure. The code is
+// the node's DAG in post-order, each node once; a select becomes a branch, and a node
+// computed in one arm counts as not computed after it (it is computed again where it
+// is used next), so every path computes what it reads. A select on a varying
+// condition is left to the walk, which builds both arms and the select term.
+#include <vector>
+
+#include "rewrite/compiler.h"
+#include "rewrite/template_eval.h"
+
+namespace cl::rw::detail {
+
+namespace {
+
+constexpr int kMaxDepth = 64;            // deeper pure expressions keep the walk
+constexpr uint32_t kMaxCode = 4096;      // instructions per program
+constexpr uint32_t kMaxRegisters = 1024;
+
+bool numeric_const(const RuleSet& rs, const TNode& t) {
+    Type ct = rs.consts[size_t(t.a)].type;
+    return ct == Type::Int || ct == Type::Float || is_triple(ct);
+}
+
+// Whether the evaluator can compute the node itself without building a term when its
+// operands are constants (the kids are checked separately).
+bool pure_op(const RuleSet& rs, const TNode& t) {
+    switch (t.op) {
+        case TOp::Slot: case TOp::Option: case TOp::Global: case TOp::Convert: case TOp::Select: case TOp::Same:
+            return true;
+        case TOp::Const: return numeric_const(rs, t);
+        case TOp::Call: return t.nkids >= 1 && t.nkids <= 3;
+        default: return false;
+    }
+}
+
+// The specialised instruction of a call (Call if none): only float and triple results,
+// since fold_call treats ints apart.
+POp call_op(Fn fn, uint16_t nargs, Type t) {
+    if (t == Type::Int) return POp::Call;
+    switch (nargs) {
+        case 1:
+            if (fn == Fn::Neg) return POp::Neg;
+            if (fn == Fn::Sqrt) return POp::Sqrt;
+            if (fn == Fn::Luminance && t == Type::Float) return POp::Luminance;
+            return POp::Call;
+        case 2:
+            switch (fn) {
+                case Fn::Add: return POp::Add;
+                case Fn::Sub: return POp::Sub;
+                case Fn::Mul: return POp::Mul;
+                case Fn::Div: return POp::Div;
+                case Fn::Min: return POp::Min;
+                case Fn::Max: return POp::Max;
+                case Fn::Pow: return POp::Pow;
+                default: return POp::Call;
+            }
+        case 3:
+            if (fn == Fn::Clamp) return POp::Clamp;
+            if (fn == Fn::Mix) return POp::Mix;
+            return POp::Call;
+        default: return POp::Call;
+    }
+}
+
+bool leaf_op(TOp op) { return op == TOp::Slot || op == TOp::Const || op == TOp::Option || op == TOp::Global; }
+
+static_assert(kMaxRegisters < (1u << kOperandIndexBits));
+
+class ProgramBuilder {
+public:
+    explicit ProgramBuilder(RuleSet& rs)
+        : rs_(rs), purity_(rs.tnodes.size(), 0), avail_(rs.tnodes.size(), 0), reg_(rs.tnodes.size(), kNone) {}
+
+    void run() {
+        rs_.tprogram.assign(rs_.tnodes.size(), -1);
+        rs_.programs.clear();
+        rs_.pcode.clear();
+        rs_.pselects.clear();
+        rs_.pregisters = 0;
+        rs_.pconsts.resize(rs_.consts.size());
+        for (size_t i = 0; i < rs_.consts.size(); ++i) {
+            Type ct = rs_.consts[i].type;
+            if (ct == Type::Int || ct == Type::Float || is_triple(ct)) {
+                rs_.pconsts[i].is_const = true;
+                rs_.pconsts[i].c = const_fold_value(rs_.consts[i]);
+            }
+        }
+        std::vector<uint32_t> roots;
+        for (const Rule& r : rs_.rules) {
+            for (auto& w : r.wheres) roots.push_back(w.second);
+            for (const Guard& g : r.guards) roots.push_back(g.tmpl);
+            for (uint32_t f : r.field_tmpls) roots.push_back(f);
+        }
+        for (const NormalForm& nf : rs_.states) {
+            roots.push_back(nf.realise_tmpl);
+            for (const Field& f : nf.fields) roots.push_back(f.default_tmpl);
+        }
+        // Entry points: the roots, and the children of the impure live nodes.
+        std::vector<uint32_t> entries = roots, stack = roots;
+        std::vector<uint8_t> seen(rs_.tnodes.size(), 0);
+        while (!stack.empty()) {
+            uint32_t x = stack.back();
+            stack.pop_back();
+            if (seen[x]) continue;
+            seen[x] = 1;
+            const TNode& t = rs_.tnodes[x];
+            bool impure = !pure(x, 0);
+            for (uint16_t i = 0; i < t.nkids; ++i) {
+                uint32_t k = rs_.tkids[t.kids + i];
+                if (impure) entries.push_back(k);
+                stack.push_back(k);
+            }
+        }
+        for (uint32_t x : entries)
+            if (rs_.tprogram[x] < 0 && !leaf_op(rs_.tnodes[x].op) && pure(x, 0)) compile(x);
+    }
+
+private:
+    static constexpr uint16_t kNone = 0xffff;
+
+    // Whether the node and everything below it is pure (memoised: 1 pure, 2 not).
+    bool pure(uint32_t x, int depth) {
+        if (purity_[x]) return purity_[x] == 1;
+        const TNode& t = rs_.tnodes[x];
+        bool p = depth < kMaxDepth && pure_op(rs_, t);
+        for (uint16_t i = 0; p && i < t.nkids; ++i) p = pure(rs_.tkids[t.kids + i], depth + 1);
+        purity_[x] = p ? 1 : 2;
+        return p;
+    }
+
+    void compile(uint32_t root) {
+        begin_ = uint32_t(rs_.pcode.size());
+        selects_begin_ = rs_.pselects.size();
+        nregs_ = 0;
+        failed_ = false;
+        uint16_t result = emit(root, 0);  // a register: a root is not a leaf
+        restore(0);
+        for (uint32_t x : assigned_) reg_[x] = kNone;
+        assigned_.clear();
+        if (failed_) {
+            rs_.pcode.resize(begin_);
+            rs_.pselects.resize(selects_begin_);
+            return;
+        }
+        rs_.tprogram[root] = int32_t(rs_.programs.size());
+        rs_.programs.push_back({begin_, uint32_t(rs_.pcode.size()) - begin_, result});
+        if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
+    }
+
+    uint16_t reg(uint32_t x) {
+        if (reg_[x] == kNone) {
+            if (nregs_ >= kMaxRegisters) {
+                failed_ = true;
+                return 0;
+            }
+            reg_[x] = uint16_t(nregs_++);
+            assigned_.push_back(x);
+        }
+        return reg_[x];
+    }
+
+    void mark(uint32_t x) {
+        avail_[x] = 1;
+        marked_.push_back(x);
+    }
+    void restore(size_t n) {
+        while (marked_.size() > n) {
+            avail_[marked_.back()] = 0;
+            marked_.pop_back();
+        }
+    }
+    uint32_t here() const { return uint32_t(rs_.pcode.size()) - begin_; }
+    void push(const PInstr& in) {
+        if (rs_.pcode.size() - begin_ >= kMaxCode) failed_ = true;
+        else rs_.pcode.push_back(in);
+    }
+
+    // An operand for a slot or constant index, or a failure if it does not fit.
+    uint16_t leaf(uint16_t bank, int32_t index) {
+        if (index < 0 || index >= (1 << kOperandIndexBits)) {
+            failed_ = true;
+            return 0;
+        }
+        return operand(bank, uint32_t(index));
+    }
+
+    // Emits the code computing node x; returns its operand (slots and numeric
+    // constants are read in place, everything else gets a register).
+    uint16_t emit(uint32_t x, int depth) {
+        const TNode t = rs_.tnodes[x];
+        if (t.op == TOp::Slot) return leaf(kOperandSlot, t.a);
+        if (t.op == TOp::Const) return leaf(kOperandConst, t.a);  // pure: numeric
+        if (avail_[x] || failed_) return reg_[x] == kNone ? 0 : reg_[x];
+        if (depth > kMaxDepth) {
+            failed_ = true;
+            return 0;
+        }
+        const uint32_t* k = rs_.tkids.data() + t.kids;
+        PInstr in;
+        in.type = t.type;
+        in.a = t.a;
+        switch (t.op) {
+            case TOp::Option: in.op = POp::Option; break;
+            case TOp::Global: in.op = POp::Global; break;
+            case TOp::Call:
+                in.op = call_op(Fn(t.a), t.nkids, t.type);
+                in.n = uint8_t(t.nkids);
+                for (uint16_t i = 0; i < t.nkids; ++i) in.src[i] = emit(k[i], depth + 1);
+                break;
+            case TOp::Convert:
+                in.op = POp::Convert;
+                in.src[0] = emit(k[0], depth + 1);
+                break;
+            case TOp::Same:
+                in.op = POp::Same;
+                in.src[0] = emit(k[0], depth + 1);
+                in.src[1] = emit(k[1], depth + 1);
+                break;
+            case TOp::Select: {
+                // The arms are lazy, as in the walk: an arm not taken could fail to fold.
+                uint16_t c = emit(k[0], depth + 1);
+                uint16_t dst = reg(x);
+                size_t outer = marked_.size();
+                uint32_t branch = here();
+                if (rs_.pselects.size() > 0xffff) {
+                    failed_ = true;
+                    return 0;
+                }
+                const uint32_t select = uint32_t(rs_.pselects.size());
+                rs_.pselects.push_back({x, 0});
+                PInstr br;
+                br.op = POp::Branch;
+                br.dst = dst;
+                br.src[0] = c;
+                br.src[1] = uint16_t(select);
+                push(br);
+                PInstr mv;
+                mv.op = POp::Move;
+                mv.dst = dst;
+                mv.src[0] = emit(k[1], depth + 1);
+                push(mv);
+                uint32_t jump = here();
+                PInstr jmp;
+                jmp.op = POp::Jump;
+                push(jmp);
+                restore(outer);
+                if (failed_) return 0;
+                rs_.pcode[begin_ + branch].a = int32_t(here());
+                mv.src[0] = emit(k[2], depth + 1);
+                push(mv);
+                restore(outer);
+                if (failed_) return 0;
+                rs_.pcode[begin_ + jump].a = int32_t(here());
+                rs_.pselects[select].end = here();
+                mark(x);
+                return dst;
+            }
+            default: failed_ = true; return 0;
+        }
+        in.dst = reg(x);
+        push(in);
+        mark(x);
+        return in.dst;
+    }
+
+    RuleSet& rs_;
+    std::vector<uint8_t> purity_, avail_;
+    std::vector<uint16_t> reg_;
+    std::vector<uint32_t> assigned_, marked_;
+    uint32_t begin_ = 0, nregs_ = 0;
+    size_t selects_begin_ = 0;
+    bool failed_ = false;
+};
+
+}  // namespace
+
+void compile_template_programs(RuleSet& rs) { ProgramBuilder(rs).run(); }
+
+}  // namespace cl::rw::detail

@@ -1,0 +1,135 @@
+// The evaluator's fused forms (compile.cpp): a weighted sum of two products in one
+// instruction (MulMulAdd), a result written straight into the output with the
+// NaN/Inf scrub done in place, and constant operands read once. Each must give the
+// bits of the plain, unfused sequence of operations, written here as scalar code.
+#include <catch2/catch.hpp>
+
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+#include "eval/evaluator.h"
+#include "eval_test_util.h"
+
+using namespace cl;
+using namespace cl::eval;
+
+namespace {
+
+constexpr size_t kN = 700;  // three batches, the last one partial
+
+struct Lanes {
+    std::vector<float> u, v, px;
+    Inputs in;
+    explicit Lanes(uint32_t seed) {
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<float> d(-3.0f, 3.0f);
+        u.resize(kN), v.resize(kN), px.resize(kN);
+        for (size_t i = 0; i < kN; ++i) u[i] = d(rng), v[i] = d(rng), px[i] = d(rng);
+        in.n = kN, in.u = u.data(), in.v = v.data(), in.P[0] = px.data();
+    }
+};
+
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Volatile keeps GCC from contracting a * b + c * d into an FMA, which the
+// evaluator never does (clones.h).
+float weighted(float a, float wa, float b, float wb) {
+    volatile float x = a * wa, y = b * wb;
+    return x + y;
+}
+
+}  // namespace
+
+TEST_CASE("a clamped weighted sum is one fused instruction with the unfused bits", "[eval][fusion]") {
+    Lanes l(7);
+    Material m;
+    TermId u = m.global(GlobalId::u), v = m.global(GlobalId::v);
+    TermId sum = m.apply(Fn::Add, {m.apply(Fn::Mul, {u, m.const_float(0.7f)}), m.apply(Fn::Mul, {v, m.const_float(0.3f)})});
+    TermId root = m.apply(Fn::Clamp, {sum, m.const_float(-1.0f), m.const_float(1.0f)});
+    std::vector<TermId> roots = {root};
+    Program p = Program::compile(m, roots);
+    // The weighted sum, the clamp writing the output, the in-place check.
+    CHECK(p.instruction_count() == 3);
+    auto out = test::run_roots(p, l.in);
+    for (size_t i = 0; i < kN; ++i) {
+        const float want = std::min(std::max(weighted(l.u[i], 0.7f, l.v[i], 0.3f), -1.0f), 1.0f);
+        INFO("lane " << i);
+        REQUIRE(same_bits(out[0][0][i], want));
+    }
+}
+
+TEST_CASE("weighted sums with varying weights and shared products", "[eval][fusion]") {
+    Lanes l(11);
+    Material m;
+    TermId u = m.global(GlobalId::u), v = m.global(GlobalId::v), px = m.component(m.global(GlobalId::P), 0);
+    // u*v + px*u: nothing constant.
+    TermId a = m.apply(Fn::Add, {m.apply(Fn::Mul, {u, v}), m.apply(Fn::Mul, {px, u})});
+    // A product with a second use is not fused away: (u*px) + (v*v), and u*px again.
+    TermId shared = m.apply(Fn::Mul, {u, px});
+    TermId b = m.apply(Fn::Add, {shared, m.apply(Fn::Mul, {v, v})});
+    TermId c = m.apply(Fn::Sub, {shared, m.const_float(2.0f)});
+    // The same term as two roots: no output is written by a producer twice.
+    auto out = test::run_roots(m, {a, b, c, a}, l.in);
+    for (size_t i = 0; i < kN; ++i) {
+        INFO("lane " << i);
+        REQUIRE(same_bits(out[0][0][i], weighted(l.u[i], l.v[i], l.px[i], l.u[i])));
+        REQUIRE(same_bits(out[1][0][i], weighted(l.u[i], l.px[i], l.v[i], l.v[i])));
+        REQUIRE(same_bits(out[2][0][i], l.u[i] * l.px[i] - 2.0f));
+        REQUIRE(same_bits(out[3][0][i], out[0][0][i]));
+    }
+}
+
+TEST_CASE("constant operands on either side give the per-lane results", "[eval][fusion]") {
+    Lanes l(13);
+    Material m;
+    TermId u = m.global(GlobalId::u), v = m.global(GlobalId::v);
+    TermId k_minus = m.apply(Fn::Sub, {m.const_float(1.5f), u});
+    TermId over_k = m.apply(Fn::Div, {u, m.const_float(3.0f)});
+    TermId k_over = m.apply(Fn::Div, {m.const_float(3.0f), v});  // safe division: x / 0 = 0
+    TermId t = m.apply(Fn::Clamp, {u, m.const_float(0.0f), m.const_float(1.0f)});
+    TermId mixed = m.call(Fn::Mix, Type::Color, {m.const_color(0.8f, 0.3f, 0.1f), m.const_color(0.1f, 0.4f, 0.9f), t});
+    TermId ramp = m.call(Fn::Smoothstep, Type::Float, {m.const_float(-1.0f), m.const_float(2.0f), v});
+    l.v[5] = 0.0f;
+    auto out = test::run_roots(m, {k_minus, over_k, k_over, mixed, ramp}, l.in);
+    const float ca[3] = {0.8f, 0.3f, 0.1f}, cb[3] = {0.1f, 0.4f, 0.9f};
+    for (size_t i = 0; i < kN; ++i) {
+        INFO("lane " << i);
+        REQUIRE(same_bits(out[0][0][i], 1.5f - l.u[i]));
+        REQUIRE(same_bits(out[1][0][i], l.u[i] / 3.0f));
+        REQUIRE(same_bits(out[2][0][i], l.v[i] == 0.0f ? 0.0f : 3.0f / l.v[i]));
+        const float tt = std::min(std::max(l.u[i], 0.0f), 1.0f);
+        for (int c = 0; c < 3; ++c) {
+            volatile float x = ca[c] * (1.0f - tt), y = cb[c] * tt;
+            REQUIRE(same_bits(out[3][c][i], x + y));
+        }
+        const float s = std::min(std::max((l.v[i] + 1.0f) / 3.0f, 0.0f), 1.0f);
+        REQUIRE(out[4][0][i] == Approx(s * s * (3.0f - 2.0f * s)).margin(1e-6));
+    }
+}
+
+TEST_CASE("NaN and Inf written by a fused producer are scrubbed and counted in place", "[eval][fusion]") {
+    Lanes l(17);
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    // Non-finite inputs in the second and third batches only.
+    l.u[300] = inf, l.u[301] = -inf, l.u[650] = nan;
+    Material m;
+    TermId u = m.global(GlobalId::u), v = m.global(GlobalId::v);
+    TermId root = m.apply(Fn::Add, {m.apply(Fn::Mul, {u, m.const_float(2.0f)}), m.apply(Fn::Mul, {v, m.const_float(0.5f)})});
+    std::vector<TermId> roots = {root};
+    Program p = Program::compile(m, roots);
+    CHECK(p.instruction_count() == 2);  // the weighted sum into the output, the check
+    size_t bad = 0;
+    auto out = test::run_roots(p, l.in, &bad);
+    CHECK(bad == 3);
+    CHECK(out[0][0][300] == FLT_MAX);
+    CHECK(out[0][0][301] == -FLT_MAX);
+    CHECK(out[0][0][650] == 0.0f);
+    for (size_t i = 0; i < kN; ++i) {
+        if (i == 300 || i == 301 || i == 650) continue;
+        INFO("lane " << i);
+        REQUIRE(same_bits(out[0][0][i], weighted(l.u[i], 2.0f, l.v[i], 0.5f)));
+    }
+}

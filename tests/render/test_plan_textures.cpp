@@ -1,0 +1,70 @@
+// The plan's own texel lookups (plan_textures.h) must give what the evaluator gives
+// through OIIO: the same material with explicit zero derivatives (which keeps the
+// evaluator and gives OIIO the same zero footprint) is the reference, at hits inside
+// and outside the [0, 1] UV square, for every wrap mode the shortcut takes.
+#include <catch2/catch.hpp>
+
+#include <fmt/format.h>
+
+#include "render/rng.h"
+#include "scene_util.h"
+
+using namespace cl::render;
+
+namespace {
+
+std::string two_spheres(const std::string& fast, const std::string& reference) {
+    return fmt::format(R"({{
+  "root": "{}/reference",
+  "camera": {{"eye": [0, 0, 4], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_x": 30}},
+  "film": {{"width": 8, "height": 8, "spp": 1}},
+  "environment": {{"type": "constant", "radiance": [1, 1, 1]}},
+  "objects": [
+    {{"sphere": {{"center": [0, 0, 0], "radius": 1, "segments": 16, "rings": 8}}, "material": {{"expression": "{}"}}}},
+    {{"sphere": {{"center": [0, 0, 0], "radius": 1, "segments": 16, "rings": 8}}, "material": {{"expression": "{}"}}}}]
+}})",
+                       CL_SHARED_DIR, fast, reference);
+}
+
+}  // namespace
+
+TEST_CASE("plan texel lookups equal the evaluator's OIIO lookups", "[plan][texture]") {
+    const char* files[] = {"textures/stripes_192x96.exr", "textures/quadrants_8x8.exr", "textures/checker_256x128.exr"};
+    const char* wraps[] = {"periodic", "clamp", "black", ""};
+    for (const char* file : files)
+        for (const char* wrap : wraps) {
+            std::string opt = *wrap ? fmt::format(", \\\"wrap\\\", \\\"{}\\\"", wrap) : std::string();
+            std::string fast = fmt::format("texture(\\\"{}\\\", u, v{}) * diffuse(N)", file, opt);
+            std::string ref = fmt::format("texture(\\\"{}\\\", u, v, 0, 0, 0, 0{}) * diffuse(N)", file, opt);
+            auto l = cl::test::load_world(cl::test::write_scene("plan_tex.json", two_spheres(fast, ref)));
+            INFO(file << " wrap '" << wrap << "' " << l->diag.format_all());
+            REQUIRE(l->world);
+            const World& w = *l->world;
+            CHECK(w.plan(0).reads_texels());
+            CHECK_FALSE(w.plan(1).reads_texels());
+            ShadeScratch scratch;
+            Bsdf a, b;
+            Rng rng(9, 1);
+            size_t compared = 0;
+            double max_err = 0;
+            const size_t tris = l->scene->objects[0].mesh.triangle_count();
+            for (int k = 0; k < 2000; ++k) {
+                // Barycentrics up to 3x outside the triangle: UVs beyond [0, 1] test the wrap.
+                Hit h;
+                h.prim = uint32_t(std::min<size_t>(size_t(rng.next() * float(tris)), tris - 1));
+                h.b1 = 6.0f * rng.next() - 2.5f;
+                h.b2 = 6.0f * rng.next() - 2.5f;
+                h.object = 0;
+                ShadingPoint sp = w.shading_point(h, Vec3(0, 0, -1));
+                w.plan(0).shade(sp, scratch, a);
+                h.object = 1;
+                w.plan(1).shade(w.shading_point(h, Vec3(0, 0, -1)), scratch, b);
+                // A black texel weight drops the lobe: compare the weights, 0 when dropped.
+                Rgb wa = a.size() ? a.weight(0) : Rgb(0.0f), wb = b.size() ? b.weight(0) : Rgb(0.0f);
+                for (int c = 0; c < 3; ++c) max_err = std::max(max_err, double(std::fabs(wa[c] - wb[c])));
+                compared += a.size() > 0;
+            }
+            CHECK(compared > 1000);
+            CHECK(max_err < 2e-6);
+        }
+}
