@@ -34,3 +34,5 @@ endif()
 # End-to-end checks of the closure-lod command itself.
 add_test(NAME cli_batch_texture_deps
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/batch_texture_deps.sh $<TARGET_FILE:closure-lod>)
+add_test(NAME cli_truncated_texture
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/truncated_texture.sh $<TARGET_FILE:closure-lod>)

@@ -556,17 +556,34 @@ private:
     }
 
     // ---- fusion ----------------------------------------------------------------------
+    // How often each virtual register is read, and which instruction writes it (-1: none).
+    struct UseCounts {
+        std::vector<uint32_t> uses;
+        std::vector<int64_t> producer;
+    };
+    UseCounts count_uses() const {
+        UseCounts u{std::vector<uint32_t>(vregs_.size(), 0), std::vector<int64_t>(vregs_.size(), -1)};
+        for (size_t k = 0; k < code_.size(); ++k) {
+            for (uint32_t s : code_[k].s) ++u.uses[s];
+            for (uint32_t d : code_[k].d)
+                if (d != 0) u.producer[d] = int64_t(k);
+        }
+        return u;
+    }
+    // Removes the instructions a fusion absorbed, keeping the order of the rest.
+    void drop_dead(const std::vector<uint8_t>& dead) {
+        std::vector<Instr> kept;
+        kept.reserve(code_.size());
+        for (size_t k = 0; k < code_.size(); ++k)
+            if (!dead[k]) kept.push_back(code_[k]);
+        code_ = std::move(kept);
+    }
+
     // Add(Mul(a, b), c) -> MulAdd(a, b, c) when the product has no other use. Float
     // addition commutes exactly, so Add(c, Mul(a, b)) fuses too. Registers are still
     // virtual and written once, so a use count decides.
     void fuse_mul_add() {
-        std::vector<uint32_t> uses(vregs_.size(), 0);
-        std::vector<int64_t> producer(vregs_.size(), -1);
-        for (size_t k = 0; k < code_.size(); ++k) {
-            for (uint32_t s : code_[k].s) ++uses[s];
-            for (uint32_t d : code_[k].d)
-                if (d != 0) producer[d] = int64_t(k);
-        }
+        const auto [uses, producer] = count_uses();
         auto is_op = [](const Instr& in, Fn fn) { return in.op == uint16_t(fn) && in.nargs == 2; };
         std::vector<uint8_t> dead(code_.size(), 0);
         bool any = false;
@@ -586,24 +603,13 @@ private:
                 break;
             }
         }
-        if (!any) return;
-        std::vector<Instr> kept;
-        kept.reserve(code_.size());
-        for (size_t k = 0; k < code_.size(); ++k)
-            if (!dead[k]) kept.push_back(code_[k]);
-        code_ = std::move(kept);
+        if (any) drop_dead(dead);
     }
 
     // MulAdd(a, b, Mul(c, e)) -> MulMulAdd(a, b, c, e) when the product has no other
     // use: a weighted sum of two values in one pass (the same roundings).
     void fuse_mul_mul_add() {
-        std::vector<uint32_t> uses(vregs_.size(), 0);
-        std::vector<int64_t> producer(vregs_.size(), -1);
-        for (size_t k = 0; k < code_.size(); ++k) {
-            for (uint32_t s : code_[k].s) ++uses[s];
-            for (uint32_t d : code_[k].d)
-                if (d != 0) producer[d] = int64_t(k);
-        }
+        const auto [uses, producer] = count_uses();
         std::vector<uint8_t> dead(code_.size(), 0);
         bool any = false;
         for (Instr& ma : code_) {
@@ -619,24 +625,13 @@ private:
             dead[k] = 1;
             any = true;
         }
-        if (!any) return;
-        std::vector<Instr> kept;
-        kept.reserve(code_.size());
-        for (size_t k = 0; k < code_.size(); ++k)
-            if (!dead[k]) kept.push_back(code_[k]);
-        code_ = std::move(kept);
+        if (any) drop_dead(dead);
     }
 
     // A scalar op whose result only a Store reads writes the output itself, and the
     // Store only checks it (one pass over the lanes instead of two).
     void fuse_stores() {
-        std::vector<uint32_t> uses(vregs_.size(), 0);
-        std::vector<int64_t> producer(vregs_.size(), -1);
-        for (size_t k = 0; k < code_.size(); ++k) {
-            for (uint32_t s : code_[k].s) ++uses[s];
-            for (uint32_t d : code_[k].d)
-                if (d != 0) producer[d] = int64_t(k);
-        }
+        const auto [uses, producer] = count_uses();
         for (Instr& st : code_) {
             if (st.op != uint16_t(Opc::Store)) continue;
             const uint32_t x = st.s[0];

@@ -316,6 +316,7 @@ struct BatchContext {
     size_t* per_root;
     size_t nonfinite = 0;
     std::string err;
+    bool failed = false;  // a texture lookup failed; err says where and why
 };
 
 // The instructions over one batch of n lanes. Cloned for AVX2 (clones.h): the loops
@@ -432,7 +433,13 @@ CL_AVX2_CLONES void run_batch(BatchContext& ctx, float** Rm, size_t n) {
                     const float* dir[3] = {R[ins.s[0]], R[ins.s[1]], R[ins.s[2]]};
                     ok = td.cache->environment(td.id, td.opt, td.color.get(), n, dir, td.channels, o, ctx.err);
                 }
-                if (!ok) throw std::runtime_error(p.texture_where[ins.aux] + ": error: " + ctx.err);
+                // Reported, not thrown: unwinding out of the target_clones function
+                // (flattened) ends in std::terminate with GCC 12; Evaluator::run throws.
+                if (!ok) {
+                    ctx.err = p.texture_where[ins.aux] + ": error: " + ctx.err;
+                    ctx.failed = true;
+                    return;
+                }
                 break;
             }
             case Opc::MulAdd:
@@ -518,6 +525,7 @@ void Evaluator::run(const Program& prog, const Inputs& in, std::span<float* cons
 
         BatchContext ctx{p, out, off, s.temps.data(), s.direct.data(), per_root_.data(), 0, {}};
         run_batch(ctx, s.R.data(), n);
+        if (ctx.failed) throw std::runtime_error(ctx.err);
         nonfinite_ += ctx.nonfinite;
     }
     for (size_t i = 0; i < s.direct.size(); ++i)
