@@ -55,6 +55,10 @@ cl_stage(cl_frontend frontend cl_algebra pugixml::pugixml)
 cl_stage(cl_emit emit cl_algebra nlohmann_json::nlohmann_json)
 cl_stage(cl_rewrite rewrite cl_algebra cl_emit)
 cl_stage(cl_eval eval cl_algebra OpenImageIO::OpenImageIO OpenEXR::OpenEXR PkgConfig::OCIO TBB::tbb)
+# The evaluator's lane loops: sqrt setting errno (a branch per lane) keeps length,
+# distance and normalize scalar; nothing reads errno, and no value changes. (GCC 12
+# ignores this option in #pragma GCC optimize.)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/eval/evaluator.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 cl_stage(cl_bake bake cl_eval tinyobjloader::tinyobjloader)
 cl_stage(cl_metrics metrics)
 cl_stage(cl_pipeline pipeline cl_core nlohmann_json::nlohmann_json TBB::tbb xxhash)

@@ -226,12 +226,15 @@ TermId Material::component(TermId x, int i, SourceLoc loc) {
 }
 
 TermId Material::call(Fn fn, Type result, std::span<const TermId> args, SourceLoc loc) {
+    // The common case first: without a constant argument nothing folds, and the only
+    // identities that may apply are those of select, neg and cast.
+    size_t nconst = 0;
+    for (TermId a : args) nconst += terms_[a].op == Op::Const;
+    if (nconst == 0 && fn != Fn::Select && fn != Fn::Neg && fn != Fn::Cast)
+        return intern(Op::Call, result, static_cast<int32_t>(fn), nullptr, args, loc);
     const BuiltinInfo& info = builtin_info(fn);
     if (info.foldable) {
-        bool all_const = true;
-        for (TermId a : args)
-            if (terms_[a].op != Op::Const) { all_const = false; break; }
-        if (all_const && !args.empty()) {
+        if (nconst == args.size() && !args.empty()) {
             TermId folded = fold(fn, result, args, loc);
             if (folded != kNoTerm) return folded;
         }

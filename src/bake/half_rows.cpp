@@ -6,6 +6,8 @@
 
 #include <algorithm>
 
+#include "bake/half_simd.h"
+
 namespace cl::bake {
 
 namespace {
@@ -22,34 +24,7 @@ void planes_to_half_scalar(const float* const* planes, int nc, size_t begin, siz
         for (int c = 0; c < nc; ++c) dst[i * size_t(nc) + size_t(c)] = float_to_half_clamped(planes[c][i]);
 }
 
-// The byte shuffles that interleave eight texels of three channels (three vectors
-// of eight halves) into three output vectors: output vector k, channel c.
-struct Rgb8Masks {
-    alignas(16) uint8_t m[3][3][16];
-    Rgb8Masks() {
-        for (int k = 0; k < 3; ++k)
-            for (int c = 0; c < 3; ++c)
-                for (int j = 0; j < 8; ++j) {
-                    const int p = 8 * k + j;  // half index in the 24 of the output
-                    const bool mine = p % 3 == c;
-                    m[k][c][2 * j] = mine ? uint8_t(2 * (p / 3)) : 0x80;
-                    m[k][c][2 * j + 1] = mine ? uint8_t(2 * (p / 3) + 1) : 0x80;
-                }
-    }
-};
-const Rgb8Masks kRgb8;
-
-// Eight texels at a time: clamp and convert each channel with F16C (round to
-// nearest even, as Imath), then interleave (byte shuffles for RGB).
-[[gnu::target("avx,f16c")]] inline __m128i half8(const float* src) {
-    __m256 v = _mm256_loadu_ps(src);
-    v = _mm256_min_ps(_mm256_max_ps(v, _mm256_set1_ps(-kHalfMax)), _mm256_set1_ps(kHalfMax));
-    return _mm256_cvtps_ph(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-}
-
-[[gnu::target("avx,f16c")]] inline __m128i mask(int k, int c) {
-    return _mm_load_si128(reinterpret_cast<const __m128i*>(kRgb8.m[k][c]));
-}
+[[gnu::target("avx,f16c")]] inline __m128i half8(const float* src) { return simd::half8(_mm256_loadu_ps(src)); }
 
 [[gnu::target("avx,f16c")]] void planes_to_half_f16c(const float* const* planes, int nc, size_t n, uint16_t* dst) {
     size_t i = 0;
@@ -57,12 +32,8 @@ const Rgb8Masks kRgb8;
         for (; i + 8 <= n; i += 8) _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + i), half8(planes[0] + i));
     } else if (nc == 3) {
         for (; i + 8 <= n; i += 8) {
-            const __m128i r = half8(planes[0] + i), g = half8(planes[1] + i), b = half8(planes[2] + i);
-            __m128i* d = reinterpret_cast<__m128i*>(dst + i * 3);
-            for (int k = 0; k < 3; ++k)
-                _mm_storeu_si128(d + k, _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(r, mask(k, 0)),
-                                                                  _mm_shuffle_epi8(g, mask(k, 1))),
-                                                     _mm_shuffle_epi8(b, mask(k, 2))));
+            simd::store_rgb8(_mm256_loadu_ps(planes[0] + i), _mm256_loadu_ps(planes[1] + i),
+                             _mm256_loadu_ps(planes[2] + i), dst + i * 3);
         }
     } else {
         alignas(16) uint16_t h[4][8];
@@ -75,6 +46,8 @@ const Rgb8Masks kRgb8;
     }
     planes_to_half_scalar(planes, nc, i, n, dst);
 }
+
+}  // namespace
 
 // AVX and F16C by CPUID, and the OS saving the YMM registers (XGETBV): clang has no
 // __builtin_cpu_supports("f16c").
@@ -90,8 +63,6 @@ bool have_f16c() {
     }();
     return yes;
 }
-
-}  // namespace
 
 uint16_t float_to_half_clamped(float x) { return Imath::half(clamp_half_range(x)).bits(); }
 

@@ -18,4 +18,7 @@ void planes_to_half(const float* const* planes, int channels, size_t n, uint16_t
 // The scalar form, for one value (the reference of the batched one).
 uint16_t float_to_half_clamped(float x);
 
+// Whether the CPU (and OS) run AVX with F16C: what half_simd.h's helpers need.
+bool have_f16c();
+
 }  // namespace cl::bake

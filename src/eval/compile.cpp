@@ -65,6 +65,7 @@ public:
         }
         fuse_mul_add();
         fuse_mul_mul_add();
+        fuse_clamp();
         fuse_stores();
         allocate();
     }
@@ -628,21 +629,55 @@ private:
         if (any) drop_dead(dead);
     }
 
+    // Clamp(MulAdd(...), lo, hi) -> MulAddClamp, and the same for MulMulAdd, when the
+    // sum has no other use: the clamp is applied to the sum while it is still in a
+    // register (the same operations in the same order). The fused instruction takes
+    // the clamp's place, after everything both read.
+    void fuse_clamp() {
+        const auto [uses, producer] = count_uses();
+        std::vector<uint8_t> dead(code_.size(), 0);
+        bool any = false;
+        for (Instr& cl : code_) {
+            if (cl.op != uint16_t(Fn::Clamp) || cl.nargs != 3) continue;
+            const uint32_t x = cl.s[0];
+            if (vregs_[x].kind != VKind::Temp || uses[x] != 1 || producer[x] < 0) continue;
+            const size_t k = size_t(producer[x]);
+            const Instr& sum = code_[k];
+            const bool two = sum.op == uint16_t(Opc::MulMulAdd);
+            if (dead[k] || (sum.op != uint16_t(Opc::MulAdd) && !two)) continue;
+            const uint32_t lo = cl.s[1], hi = cl.s[2];
+            Instr f = sum;
+            f.op = uint16_t(two ? Opc::MulMulAddClamp : Opc::MulAddClamp);
+            f.nargs = two ? 6 : 5;
+            f.s[two ? 4 : 3] = lo, f.s[two ? 5 : 4] = hi;
+            f.d[0] = cl.d[0];
+            cl = f;
+            dead[k] = 1;
+            any = true;
+        }
+        if (any) drop_dead(dead);
+    }
+
     // A scalar op whose result only a Store reads writes the output itself, and the
-    // Store only checks it (one pass over the lanes instead of two).
+    // Store only checks it (one pass over the lanes instead of two). An op of the
+    // multiply-add family checks its results as it computes them (no pass at all), so
+    // its Store goes.
     void fuse_stores() {
         const auto [uses, producer] = count_uses();
-        for (Instr& st : code_) {
+        std::vector<uint8_t> dead(code_.size(), 0);
+        bool any = false;
+        for (size_t k = 0; k < code_.size(); ++k) {
+            Instr& st = code_[k];
             if (st.op != uint16_t(Opc::Store)) continue;
             const uint32_t x = st.s[0];
             if (vregs_[x].kind != VKind::Temp || uses[x] != 1 || producer[x] < 0) continue;
             Instr& prod = code_[size_t(producer[x])];
-            const bool scalar =
-                prod.op < kFnEnd || prod.op == uint16_t(Opc::MulAdd) || prod.op == uint16_t(Opc::MulMulAdd);
-            if (!scalar || prod.aux != 0) continue;
+            if (!(prod.op < kFnEnd || is_affine(prod.op)) || prod.aux != 0) continue;
             prod.aux = st.aux + 1;
             st.op = uint16_t(Opc::StoreInPlace);
+            if (is_affine(prod.op)) dead[k] = 1, any = true;
         }
+        if (any) drop_dead(dead);
     }
 
     // Bit j of konst: source j holds one value in every lane (see program.h).

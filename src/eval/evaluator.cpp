@@ -11,13 +11,18 @@
 // GCC will not if-convert, so not vectorise, a loop whose arms compute (x / y,
 // sqrt) under -ftrapping-math. Nothing here reads floating-point exception flags and
 // the option changes no value, so it is off for this file (before the includes, so
-// that the kernels inlined here carry the same options).
+// that the kernels inlined here carry the same options). Likewise errno: sqrt of a
+// negative number is NaN either way, and setting errno for it (a branch and a call
+// per lane) kept length, distance and normalize from vectorising; nothing reads it,
+// so CMakeLists.txt builds this file with -fno-math-errno (GCC 12 ignores that
+// option in the pragma).
 // Output writes: a result whose only use is an output is written there by its
 // producer (compile.cpp), so the caller's output arrays must not overlap its inputs.
 #pragma GCC optimize("no-trapping-math")
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cfloat>
 #include <stdexcept>
 
@@ -210,6 +215,117 @@ size_t scrub(float* x, size_t n) {
     return bad;
 }
 
+// ---- the multiply-add family (program.h is_affine) ---------------------------------
+// One loop computes the sum (and its clamp) and, when it writes an output (Check), ORs
+// the NaN/Inf test of each result into a flag while the value is still in a register:
+// no second pass over the lanes. Returns whether a result is NaN or Inf.
+inline uint32_t nonfinite_bit(float x) { return uint32_t((std::bit_cast<uint32_t>(x) & 0x7f800000u) == 0x7f800000u); }
+
+template <bool Check, class F>
+inline bool affine_lanes(Ptr d, size_t n, F f) {
+    uint32_t any = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const float x = f(i);
+        d[i] = x;
+        if constexpr (Check) any |= nonfinite_bit(x);
+    }
+    return any != 0;
+}
+
+// The common shapes get loops with their constant operands hoisted (the same
+// operations in the same order, so the same values): a weighted sum of two values
+// with constant weights (and constant clamp bounds), and a * k + c.
+template <bool Check>
+bool run_affine(Opc op, float* const* R, const Instr& in, size_t n, Ptr d) {
+    CPtr a = R[in.s[0]];
+    CPtr b = R[in.s[1]];
+    CPtr c = R[in.s[2]];
+    const ConstMask cm = in.konst;
+    auto sum2 = [](float x, float y, float z, float w) { return k::add(k::mul(x, y), k::mul(z, w)); };
+    auto sum1 = [](float x, float y, float z) { return k::add(k::mul(x, y), z); };
+    switch (op) {
+        case Opc::MulMulAdd: {
+            CPtr e = R[in.s[3]];
+            if ((cm & 0xau) == 0xau) {
+                const float wb = b[0], we = e[0];
+                return affine_lanes<Check>(d, n, [&](size_t i) { return sum2(a[i], wb, c[i], we); });
+            }
+            return affine_lanes<Check>(d, n, [&](size_t i) { return sum2(a[i], b[i], c[i], e[i]); });
+        }
+        case Opc::MulMulAddClamp: {
+            CPtr e = R[in.s[3]];
+            CPtr lo = R[in.s[4]];
+            CPtr hi = R[in.s[5]];
+            if ((cm & 0x3au) == 0x3au) {
+                const float wb = b[0], we = e[0], l = lo[0], h = hi[0];
+                return affine_lanes<Check>(d, n, [&](size_t i) { return k::clamp(sum2(a[i], wb, c[i], we), l, h); });
+            }
+            return affine_lanes<Check>(d, n,
+                                       [&](size_t i) { return k::clamp(sum2(a[i], b[i], c[i], e[i]), lo[i], hi[i]); });
+        }
+        case Opc::MulAdd:
+            if (cm & 2u) {
+                const float y = b[0];
+                if (cm & 4u) {
+                    const float z = c[0];
+                    return affine_lanes<Check>(d, n, [&](size_t i) { return sum1(a[i], y, z); });
+                }
+                return affine_lanes<Check>(d, n, [&](size_t i) { return sum1(a[i], y, c[i]); });
+            }
+            return affine_lanes<Check>(d, n, [&](size_t i) { return sum1(a[i], b[i], c[i]); });
+        default: {  // MulAddClamp
+            CPtr lo = R[in.s[3]];
+            CPtr hi = R[in.s[4]];
+            if ((cm & 0x1eu) == 0x1eu) {
+                const float y = b[0], z = c[0], l = lo[0], h = hi[0];
+                return affine_lanes<Check>(d, n, [&](size_t i) { return k::clamp(sum1(a[i], y, z), l, h); });
+            }
+            if ((cm & 0x1au) == 0x1au) {
+                const float y = b[0], l = lo[0], h = hi[0];
+                return affine_lanes<Check>(d, n, [&](size_t i) { return k::clamp(sum1(a[i], y, c[i]), l, h); });
+            }
+            return affine_lanes<Check>(d, n, [&](size_t i) { return k::clamp(sum1(a[i], b[i], c[i]), lo[i], hi[i]); });
+        }
+    }
+}
+
+// ---- per-lane triple ops ---------------------------------------------------------
+// Each channel of each operand as a __restrict parameter: loops that index the
+// register table (R[s][i]) leave GCC unable to rule out aliasing, so they stay
+// scalar; these vectorise (sqrt and division included: IEEE exact, the same bits).
+// Up to three triple operands a, b, c; unused ones repeat a.
+struct Tri {
+    const float* x;
+    const float* y;
+    const float* z;
+};
+inline Tri tri(float* const* R, const uint32_t* s) { return {R[s[0]], R[s[1]], R[s[2]]}; }
+
+template <class F>
+inline void tri_to_tri(Ptr dx, Ptr dy, Ptr dz, CPtr ax, CPtr ay, CPtr az, CPtr bx, CPtr by, CPtr bz, CPtr cx,
+                       CPtr cy, CPtr cz, size_t n, F f) {
+    for (size_t i = 0; i < n; ++i) {
+        const k::V3 r = f(k::V3{ax[i], ay[i], az[i]}, k::V3{bx[i], by[i], bz[i]}, k::V3{cx[i], cy[i], cz[i]});
+        dx[i] = r.x, dy[i] = r.y, dz[i] = r.z;
+    }
+}
+template <class F>
+inline void tri_to_float(Ptr d, CPtr ax, CPtr ay, CPtr az, CPtr bx, CPtr by, CPtr bz, size_t n, F f) {
+    for (size_t i = 0; i < n; ++i) d[i] = f(k::V3{ax[i], ay[i], az[i]}, k::V3{bx[i], by[i], bz[i]});
+}
+// N: how many triple operands the op reads (the rest are not operands: a stands in,
+// so that no pointer names a destination).
+template <int N, class F>
+inline void triples(float* const* R, const Instr& in, size_t n, F f) {
+    const Tri a = tri(R, in.s), b = N > 1 ? tri(R, in.s + 3) : a, c = N > 2 ? tri(R, in.s + 6) : a;
+    tri_to_tri(R[in.d[0]], R[in.d[1]], R[in.d[2]], a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z, n, f);
+}
+template <int N, class F>
+inline void triple_float(float* const* R, const Instr& in, size_t n, F f) {
+    const Tri a = tri(R, in.s), b = N > 1 ? tri(R, in.s + 3) : a;
+    tri_to_float(R[in.d[0]], a.x, a.y, a.z, b.x, b.y, b.z, n, f);
+}
+
 inline k::V3 load3(float* const* R, const uint32_t* s, size_t i) { return {R[s[0]][i], R[s[1]][i], R[s[2]][i]}; }
 inline void store3(float* const* R, const uint32_t* d, size_t i, k::V3 v) {
     R[d[0]][i] = v.x, R[d[1]][i] = v.y, R[d[2]][i] = v.z;
@@ -356,42 +472,28 @@ CL_AVX2_CLONES void run_batch(BatchContext& ctx, float** Rm, size_t n) {
                 for (size_t i = 0; i < n; ++i) d[i] = ax[i] * bx[i] + ay[i] * by[i] + az[i] * bz[i];
                 break;
             }
-            case Opc::Cross:
-                for (size_t i = 0; i < n; ++i)
-                    store3(R, ins.d, i, k::cross(load3(R, ins.s, i), load3(R, ins.s + 3, i)));
-                break;
-            case Opc::Length:
-                for (size_t i = 0; i < n; ++i) R[ins.d[0]][i] = k::length(load3(R, ins.s, i));
-                break;
-            case Opc::Distance:
-                for (size_t i = 0; i < n; ++i)
-                    R[ins.d[0]][i] = k::distance(load3(R, ins.s, i), load3(R, ins.s + 3, i));
-                break;
-            case Opc::Normalize:
-                for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::normalize(load3(R, ins.s, i)));
-                break;
+            case Opc::Cross: triples<2>(R, ins, n, [](k::V3 a, k::V3 b, k::V3) { return k::cross(a, b); }); break;
+            case Opc::Length: triple_float<1>(R, ins, n, [](k::V3 a, k::V3) { return k::length(a); }); break;
+            case Opc::Distance: triple_float<2>(R, ins, n, [](k::V3 a, k::V3 b) { return k::distance(a, b); }); break;
+            case Opc::Normalize: triples<1>(R, ins, n, [](k::V3 a, k::V3, k::V3) { return k::normalize(a); }); break;
             case Opc::Faceforward:
-                for (size_t i = 0; i < n; ++i)
-                    store3(R, ins.d, i,
-                           k::faceforward(load3(R, ins.s, i), load3(R, ins.s + 3, i), load3(R, ins.s + 6, i)));
+                triples<3>(R, ins, n, [](k::V3 a, k::V3 b, k::V3 c) { return k::faceforward(a, b, c); });
                 break;
-            case Opc::Reflect:
-                for (size_t i = 0; i < n; ++i)
-                    store3(R, ins.d, i, k::reflect(load3(R, ins.s, i), load3(R, ins.s + 3, i)));
+            case Opc::Reflect: triples<2>(R, ins, n, [](k::V3 a, k::V3 b, k::V3) { return k::reflect(a, b); }); break;
+            case Opc::Refract: {  // the float eta stands in as the third triple
+                const Tri a = tri(R, ins.s), b = tri(R, ins.s + 3);
+                CPtr eta = R[ins.s[6]];
+                tri_to_tri(R[ins.d[0]], R[ins.d[1]], R[ins.d[2]], a.x, a.y, a.z, b.x, b.y, b.z, eta, eta, eta, n,
+                           [](k::V3 i3, k::V3 n3, k::V3 e) { return k::refract(i3, n3, e.x); });
                 break;
-            case Opc::Refract:
-                for (size_t i = 0; i < n; ++i)
-                    store3(R, ins.d, i, k::refract(load3(R, ins.s, i), load3(R, ins.s + 3, i), R[ins.s[6]][i]));
-                break;
+            }
             case Opc::Rotate:
                 for (size_t i = 0; i < n; ++i)
                     store3(R, ins.d, i,
                            k::rotate(load3(R, ins.s, i), R[ins.s[3]][i], load3(R, ins.s + 6, i),
                                      load3(R, ins.s + 9, i)));
                 break;
-            case Opc::Luminance:
-                for (size_t i = 0; i < n; ++i) R[ins.d[0]][i] = k::luminance(load3(R, ins.s, i));
-                break;
+            case Opc::Luminance: triple_float<1>(R, ins, n, [](k::V3 a, k::V3) { return k::luminance(a); }); break;
             case Opc::Blackbody:
                 for (size_t i = 0; i < n; ++i) store3(R, ins.d, i, k::blackbody(R[ins.s[0]][i]));
                 break;
@@ -406,8 +508,7 @@ CL_AVX2_CLONES void run_batch(BatchContext& ctx, float** Rm, size_t n) {
                 break;
             }
             case Opc::Backfacing:
-                for (size_t i = 0; i < n; ++i)
-                    R[ins.d[0]][i] = k::dot(load3(R, ins.s, i), load3(R, ins.s + 3, i)) > 0.0f ? 1.0f : 0.0f;
+                triple_float<2>(R, ins, n, [](k::V3 a, k::V3 b) { return k::dot(a, b) > 0.0f ? 1.0f : 0.0f; });
                 break;
             case Opc::Noise: {
                 const NoiseOp& no = p.noise_ops[ins.aux];
@@ -443,17 +544,20 @@ CL_AVX2_CLONES void run_batch(BatchContext& ctx, float** Rm, size_t n) {
                 break;
             }
             case Opc::MulAdd:
-                tern(dest(ins), R[ins.s[0]], R[ins.s[1]], R[ins.s[2]], ins.konst, n,
-                     [](float a, float b, float c) { return k::add(k::mul(a, b), c); });
-                break;
-            case Opc::MulMulAdd: {
-                Ptr d = dest(ins);
-                CPtr a = R[ins.s[0]], b = R[ins.s[1]], c = R[ins.s[2]], e = R[ins.s[3]];
-                if ((ins.konst & 0xau) == 0xau) {  // a weighted sum: a * wb + c * we
-                    const float wb = b[0], we = e[0];
-                    for (size_t i = 0; i < n; ++i) d[i] = k::add(k::mul(a[i], wb), k::mul(c[i], we));
-                } else {
-                    for (size_t i = 0; i < n; ++i) d[i] = k::add(k::mul(a[i], b[i]), k::mul(c[i], e[i]));
+            case Opc::MulMulAdd:
+            case Opc::MulAddClamp:
+            case Opc::MulMulAddClamp: {
+                const Opc op = static_cast<Opc>(ins.op);
+                if (!ins.aux) {
+                    run_affine<false>(op, R, ins, n, R[ins.d[0]]);
+                    break;
+                }
+                // Writing an output: the fused Store's check was done in the loop.
+                float* d = dest(ins);
+                if (run_affine<true>(op, R, ins, n, d)) {
+                    const size_t bad = scrub(d, n);
+                    ctx.nonfinite += bad;
+                    ctx.per_root[(ins.aux - 1) / 3] += bad;
                 }
                 break;
             }

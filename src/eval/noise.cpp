@@ -166,13 +166,16 @@ template <int D>
         Lattice t = lattice(p[3], periodic, per ? per[3] : 1.0f);
         float f[4] = {fade(x.f), fade(y.f), fade(z.f), fade(t.f)};
         float c[16];
+#pragma GCC unroll 16
         for (int m = 0; m < 16; ++m) {
             int i = m & 1, j = (m >> 1) & 1, k = (m >> 2) & 1, l = m >> 3;
             c[m] = grad4(hash4(i ? x.i1 : x.i0, j ? y.i1 : y.i0, k ? z.i1 : z.i0, l ? t.i1 : t.i0, s),
                          x.f - i, y.f - j, z.f - k, t.f - l);
         }
         // Reduce one axis at a time.
+#pragma GCC unroll 4
         for (int axis = 0, len = 16; axis < 4; ++axis, len /= 2)
+#pragma GCC unroll 8
             for (int m = 0; m < len / 2; ++m) c[m] = lerp(f[axis], c[2 * m], c[2 * m + 1]);
         r = c[0];
     }
@@ -197,8 +200,9 @@ void perlin_lanes(size_t n, const float* const p[4], uint32_t seed, float* __res
     const float* __restrict p0 = p[0];
     const float* __restrict p1 = p[D > 1 ? 1 : 0];
     const float* __restrict p2 = p[D > 2 ? 2 : 0];
+    const float* __restrict p3 = p[D > 3 ? 3 : 0];
     for (size_t i = 0; i < n; ++i) {
-        const float q[3] = {p0[i], p1[i], p2[i]};
+        const float q[4] = {p0[i], p1[i], p2[i], p3[i]};
         const float r = perlin_d<D>(q, nullptr, false, seed);
         if constexpr (Unsigned) out[i] = 0.5f * (r + 1.0f);
         else out[i] = r;
@@ -401,13 +405,14 @@ CL_AVX2_CLONES void noise_batch(
         }
         return;
     }
-    if ((k == NoiseKind::Perlin || k == NoiseKind::UPerlin) && !periodic && dims <= 3) {
+    if ((k == NoiseKind::Perlin || k == NoiseKind::UPerlin) && !periodic) {
         const bool u = k == NoiseKind::UPerlin;
         for (int c = 0; c < channels; ++c) {
             const uint32_t seed = static_cast<uint32_t>(c);
             if (dims == 1) perlin_lanes<1>(n, p, seed, u, out[c]);
             else if (dims == 2) perlin_lanes<2>(n, p, seed, u, out[c]);
-            else perlin_lanes<3>(n, p, seed, u, out[c]);
+            else if (dims == 3) perlin_lanes<3>(n, p, seed, u, out[c]);
+            else perlin_lanes<4>(n, p, seed, u, out[c]);
         }
         return;
     }

@@ -37,7 +37,17 @@ enum class Opc : uint16_t {
     MulAdd,      // d = a * b + c: a Mul whose only use is an Add, fused (same rounding)
     StoreInPlace,  // out[aux] channel imm was written by its producer: NaN/Inf scrub in place
     MulMulAdd,     // d = a * b + c * e (s[0..3]): a MulAdd whose addend is a Mul used only there
+    MulAddClamp,     // d = clamp(a * b + c, s[3], s[4]): a Clamp of a MulAdd used only there
+    MulMulAddClamp,  // d = clamp(a * b + c * e, s[4], s[5]): a Clamp of a MulMulAdd used only there
 };
+
+// The multiply-add family (MulAdd, MulMulAdd and their clamped forms). Writing an
+// output (aux != 0), one of these checks its results for NaN/Inf in the loop that
+// computes them, and no Store follows it.
+inline bool is_affine(uint16_t op) {
+    return op == uint16_t(Opc::MulAdd) || op == uint16_t(Opc::MulMulAdd) || op == uint16_t(Opc::MulAddClamp) ||
+           op == uint16_t(Opc::MulMulAddClamp);
+}
 constexpr uint16_t kFnEnd = static_cast<uint16_t>(Fn::Count);
 
 // Register ids index the evaluator's register table. The destinations of a Texture
@@ -46,9 +56,10 @@ constexpr uint16_t kFnEnd = static_cast<uint16_t>(Fn::Count);
 // copying (read-only: no other instruction writes them). Each instruction names up to three destination
 // lanes and twelve sources (four triples); unused ones are 0.
 //
-// A scalar op (opcode < kFnEnd, MulAdd or MulMulAdd) whose only use is a Store writes the
-// output directly: its aux is then the output slot + 1 (root * 3 + channel + 1), and
-// the Store becomes a StoreInPlace. konst has bit j set when source j is the same
+// A scalar op (opcode < kFnEnd, or of the multiply-add family) whose only use is a
+// Store writes the output directly: its aux is then the output slot + 1 (root * 3 +
+// channel + 1), and the Store becomes a StoreInPlace (dropped after an affine op,
+// which checks its own results). konst has bit j set when source j is the same
 // in every lane (a constant, or a uniform input), so that the loop reads it once.
 struct Instr {
     uint16_t op;

@@ -16,7 +16,7 @@ inline Rgb saturate(Rgb c) {
 
 }  // namespace
 
-void Bsdf::add(const Lobe& lobe, Rgb weight) {
+void Bsdf::add(const Frame& frame, const LobeModel& model, Rgb weight) {
     for (int c = 0; c < 3; ++c)
         if (!(weight[c] > 0)) weight[c] = 0.0f;  // negative or NaN
     weight = saturate(weight);
@@ -26,10 +26,11 @@ void Bsdf::add(const Lobe& lobe, Rgb weight) {
         return;
     }
     Entry& e = entries_[count_++];
-    e.lobe = lobe;
+    e.lobe.frame = frame;
+    e.lobe.model = model;
     e.weight = weight;
-    e.delta = lobe.is_delta();
-    e.pass_through = std::holds_alternative<TransparentLobe>(lobe.model);
+    e.delta = e.lobe.is_delta();
+    e.pass_through = std::holds_alternative<TransparentLobe>(model);
 }
 
 Rgb Bsdf::transmittance() const {

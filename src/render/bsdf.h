@@ -29,7 +29,9 @@ public:
         dropped = 0;
     }
     // Adds a lobe; weights with a negative or non-finite channel are clamped to 0 there.
-    void add(const Lobe& lobe, Rgb weight);
+    void add(const Lobe& lobe, Rgb weight) { add(lobe.frame, lobe.model, weight); }
+    // The same, built in place from its frame and model (no temporary Lobe).
+    void add(const Frame& frame, const LobeModel& model, Rgb weight);
     size_t size() const { return count_; }
     const Lobe& lobe(size_t i) const { return entries_[i].lobe; }
     Rgb& weight(size_t i) { return entries_[i].weight; }

@@ -478,7 +478,7 @@ struct ClosurePlan::Impl {
             x.bsdf->emission += w * f.emission;
             if (!f.has_lobe) continue;
             if (!have_frame) frame = shading_frame(x.sp->N), have_frame = true;
-            x.bsdf->add(Lobe{frame, f.model}, w * f.factor);
+            x.bsdf->add(frame, f.model, w * f.factor);
         }
     }
 

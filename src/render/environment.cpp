@@ -107,8 +107,9 @@ Rgb Environment::sample(float u1, float u2, Vec3* d, float* pdf) const {
     *pdf = 0;
     if (kind_ == Kind::None) return Rgb(0.0f);
     if (kind_ == Kind::Constant) {
-        float z = 1.0f - 2.0f * u1, r = safe_sqrt(1.0f - z * z), phi = kTwoPi * u2;
-        *d = Vec3(r * std::cos(phi), z, r * std::sin(phi));
+        float z = 1.0f - 2.0f * u1, r = safe_sqrt(1.0f - z * z), sp, cp;
+        sincos_turns(u2, &sp, &cp);
+        *d = Vec3(r * cp, z, r * sp);
         *pdf = 0.25f * kInvPi;
         return constant_;
     }
@@ -121,10 +122,12 @@ Rgb Environment::sample(float u1, float u2, Vec3* d, float* pdf) const {
     float x = (float(i) + rx) / float(nx), y = (float(j) + ry) / float(ny);
     float density = prow * pcol * float(nx * ny);
     float u = x + 0.5f / float(width_);
-    float theta = kPi * y, phi = kTwoPi * u;
-    float st = std::sin(theta);
+    // theta = pi y = 2 pi (y / 2), phi = 2 pi u (u <= 1 + 0.5 / W: sincos_turns's range).
+    float st, ct, sp, cp;
+    sincos_turns(0.5f * y, &st, &ct);
     if (!(st > 1e-7f) || !(density > 0)) return Rgb(0.0f);
-    *d = Vec3(std::sin(phi) * st, std::cos(theta), -std::cos(phi) * st);
+    sincos_turns(u, &sp, &cp);
+    *d = Vec3(sp * st, ct, -cp * st);
     *pdf = density / (2.0f * kPi * kPi * st);
     // The map at the sampled (u, v) itself: no mapping back from d (atan2, acos).
     return lookup(u, y);

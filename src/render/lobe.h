@@ -13,6 +13,7 @@
 #include "render/fresnel.h"
 #include "render/math.h"
 #include "render/microfacet.h"
+#include "render/sampling.h"
 
 namespace cl::render {
 
@@ -45,9 +46,22 @@ bool finish_smooth_sample(const L& lobe, Vec3 wi, LobeSample& s) {
 }
 
 // Lambertian reflection, f = 1/pi. Also the documented approximation of subsurface.
+// Defined here, inline: Bsdf's loops then read only the z of the local directions.
 struct DiffuseLobe {
     CL_SMOOTH_LOBE_OPERATIONS;
 };
+inline Rgb DiffuseLobe::eval(Vec3 wi, Vec3 wo) const { return Rgb((wi.z > 0 && wo.z > 0) ? wo.z * kInvPi : 0.0f); }
+inline float DiffuseLobe::pdf(Vec3 wi, Vec3 wo) const { return (wi.z > 0 && wo.z > 0) ? wo.z * kInvPi : 0.0f; }
+inline bool DiffuseLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
+    if (wi.z <= 0) return false;
+    s.wo = sample_cosine_hemisphere(u.x, u.y);
+    s.pdf = cosine_hemisphere_pdf(s.wo.z);
+    s.delta = false;
+    s.eta = 1;
+    s.weight = Rgb(1.0f);
+    return s.pdf > 0;
+}
+inline Rgb DiffuseLobe::albedo(Vec3 wi) const { return Rgb(wi.z > 0 ? 1.0f : 0.0f); }
 
 // Lambertian transmission to the other side of N, from either side.
 struct TranslucentLobe {

@@ -8,19 +8,10 @@
 namespace cl::render {
 namespace {
 
-// Cosine sampling shared by every reflection lobe of this file.
-bool sample_cosine_reflection(Vec3 wi, Vec3 u, LobeSample& s) {
-    if (wi.z <= 0) return false;
-    s.wo = sample_cosine_hemisphere(u.x, u.y);
-    s.pdf = cosine_hemisphere_pdf(s.wo.z);
-    s.delta = false;
-    s.eta = 1;
-    return s.pdf > 0;
-}
+// Cosine sampling shared by every reflection lobe of this file: Lambert's (lobe.h).
+bool sample_cosine_reflection(Vec3 wi, Vec3 u, LobeSample& s) { return DiffuseLobe{}.sample(wi, u, s); }
 
-float cosine_reflection_pdf(Vec3 wi, Vec3 wo) {
-    return (wi.z > 0 && wo.z > 0) ? wo.z * kInvPi : 0.0f;
-}
+float cosine_reflection_pdf(Vec3 wi, Vec3 wo) { return DiffuseLobe{}.pdf(wi, wo); }
 
 template <class L>
 bool finish_sample(const L& lobe, Vec3 wi, LobeSample& s) {
@@ -31,17 +22,7 @@ bool finish_sample(const L& lobe, Vec3 wi, LobeSample& s) {
 
 }  // namespace
 
-// ---- Lambert ---------------------------------------------------------------------
-Rgb DiffuseLobe::eval(Vec3 wi, Vec3 wo) const {
-    return Rgb((wi.z > 0 && wo.z > 0) ? wo.z * kInvPi : 0.0f);
-}
-float DiffuseLobe::pdf(Vec3 wi, Vec3 wo) const { return cosine_reflection_pdf(wi, wo); }
-bool DiffuseLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
-    if (!sample_cosine_reflection(wi, u, s)) return false;
-    s.weight = Rgb(1.0f);
-    return true;
-}
-Rgb DiffuseLobe::albedo(Vec3 wi) const { return Rgb(wi.z > 0 ? 1.0f : 0.0f); }
+// Lambert is defined inline in lobe.h (the most frequent lobe: inlined into Bsdf).
 
 // ---- translucent ---------------------------------------------------------------------
 Rgb TranslucentLobe::eval(Vec3 wi, Vec3 wo) const {

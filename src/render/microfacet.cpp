@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "render/sampling.h"
+
 namespace cl::render {
 namespace {
 
@@ -40,9 +42,10 @@ void beckmann_visible_slopes(float cos_theta, float u1, float u2, float* sx, flo
     constexpr float kInvSqrtPi = 0.56418958354775628695f;
     if (cos_theta > 0.9999f) {  // normal incidence: plain Beckmann slopes
         float r = std::sqrt(-std::log(std::max(1.0f - u1, 1e-30f)));
-        float phi = kTwoPi * u2;
-        *sx = r * std::cos(phi);
-        *sy = r * std::sin(phi);
+        float sp, cp;
+        sincos_turns(u2, &sp, &cp);
+        *sx = r * cp;
+        *sy = r * sp;
         return;
     }
     float sin_theta = safe_sqrt(1.0f - cos_theta * cos_theta);
@@ -109,8 +112,9 @@ Vec3 Microfacet::sample_visible(Vec3 wi, float u1, float u2) const {
         float lensq = v.x * v.x + v.y * v.y;
         Vec3 t1 = lensq > 0 ? Vec3(-v.y, v.x, 0) * (1.0f / std::sqrt(lensq)) : Vec3(1, 0, 0);
         Vec3 t2 = cross(v, t1);
-        float r = std::sqrt(u1), phi = kTwoPi * u2;
-        float p1 = r * std::cos(phi), p2 = r * std::sin(phi);
+        float r = std::sqrt(u1), sp, cp;
+        sincos_turns(u2, &sp, &cp);
+        float p1 = r * cp, p2 = r * sp;
         float s = 0.5f * (1.0f + v.z);
         p2 = (1.0f - s) * safe_sqrt(1.0f - p1 * p1) + s * p2;
         Vec3 nh = t1 * p1 + t2 * p2 + v * safe_sqrt(1.0f - p1 * p1 - p2 * p2);

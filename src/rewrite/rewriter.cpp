@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <bit>
 #include <stdexcept>
 
 #include "rewrite/template_eval.h"
@@ -33,19 +32,6 @@ struct Scratch {
     std::vector<double> option_values;
     TemplateMemo memo;
 };
-
-// A value as a slot or field keeps it: the arena does not tell -0 from +0, so
-// neither may the bindings (a sign of zero would otherwise leak across rules).
-Val canonical(Val v) {
-    if (v.is_const)
-        for (float& x : v.c.v) {
-            // Clears the sign bit of a zero only: a mask, not a branch per lane.
-            uint32_t b = std::bit_cast<uint32_t>(x);
-            b &= (b << 1) == 0 ? 0u : ~0u;
-            x = std::bit_cast<float>(b);
-        }
-    return v;
-}
 
 // A child operand of a cell: its state and the offset of its field terms.
 struct Operand {
@@ -119,8 +105,13 @@ public:
 
     Operand operand(TermId id) const { return {s_.state[id], s_.fbeg[id]}; }
 
-    // The term of field i of an operand's normal form.
-    TermId field_term(const Operand& o, size_t i) { return ev_.term(s_.fields[o.fbeg + i]); }
+    // The term of field i of an operand's normal form. The field keeps it: the
+    // realisation reads the fields again as its slots, and need not intern it twice.
+    TermId field_term(const Operand& o, size_t i) {
+        Val& v = s_.fields[o.fbeg + i];
+        if (v.id == kNoTerm) v.id = ev_.term(v);
+        return v.id;
+    }
 
     TermId realise(TermId id) {
         Operand o = operand(id);
@@ -194,7 +185,7 @@ private:
         for (uint32_t i = 0; i < cell.count; ++i) {
             const Candidate& c = rs_.candidates[cell.begin + i];
             Operand out;
-            if (try_rule(rs_.rules[c.rule], c.swapped != 0, node, kids, weight, out)) {
+            if (try_rule(c.rule, c.swapped != 0, node, kids, weight, out)) {
                 ++applied;
                 if (opt_.trace) opt_.trace->push_back({c.rule, node, out.state});
                 if (opt_.rule_hits && c.rule < opt_.rule_hits->size()) ++(*opt_.rule_hits)[c.rule];
@@ -205,7 +196,8 @@ private:
         return {rs_.null_state, uint32_t(s_.fields.size())};
     }
 
-    bool try_rule(const Rule& r, bool swapped, TermId node, const Operand* kids, TermId weight, Operand& out) {
+    bool try_rule(uint16_t rule, bool swapped, TermId node, const Operand* kids, TermId weight, Operand& out) {
+        const Rule& r = rs_.rules[rule];
         s_.memo.begin_application();
         for (const Binding& b : r.binds) {
             Val v;
@@ -223,6 +215,22 @@ private:
             } else {
                 slots_[b.slot] = v;
             }
+        }
+        if (rule < rs_.rule_programs.size() && rs_.rule_programs[rule].count) {
+            // The rule's program: where-bindings, guards and fields in one loop.
+            out.fbeg = uint32_t(s_.fields.size());
+            s_.fields.resize(out.fbeg + r.field_tmpls.size());
+            if (!ev_.run_rule(rs_.rule_programs[rule], slots_, s_.fields.data() + out.fbeg)) {
+                s_.fields.resize(out.fbeg);
+                return false;
+            }
+            if (r.passthrough >= 0) {
+                s_.fields.resize(out.fbeg);
+                out = kids[r.shape == Shape::Scale ? 1 : (swapped ? r.passthrough ^ 1 : r.passthrough)];
+                return true;
+            }
+            out.state = r.result_state;
+            return true;
         }
         for (auto& [slot, tmpl] : r.wheres) slots_[slot] = canonical(ev_.val(tmpl));
         for (const Guard& g : r.guards) {

@@ -97,6 +97,11 @@ enum class POp : uint8_t {
               // builds the select (RuleSet::pselects[src[1]]) into dst
     Jump,     // jump to a
     Move,     // dst = src[0]
+    // Only in a rule's program (RuleSet::rule_programs):
+    Walk,        // dst = the walk's value of template node a (a part that is not pure)
+    StoreSlot,   // where-binding: slot a = src[0], canonical
+    Guard,       // ends the program as failed unless src[0] passes (a: 1 for `maybe`)
+    StoreField,  // field a of the result = src[0], canonical
 };
 // dst is a register; src are operands.
 
@@ -232,6 +237,10 @@ public:
     std::vector<PSelect> pselects;
     std::vector<Val> pconsts;  // the numeric constants as the evaluator folds them
     uint32_t pregisters = 0;         // the most registers a program uses
+    // One program per rule (count 0: none, the templates run one by one): its
+    // where-bindings, guards and fields in try_rule's order, so that a sub-expression
+    // they share is computed once per application.
+    std::vector<TProgram> rule_programs;
 
     // Tables. leaf has one cell per catalog closure plus one (the last) for opaque
     // closures; scale has one per state; add and layer are states x states.

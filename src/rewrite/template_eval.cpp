@@ -95,16 +95,8 @@ bool fold_call(Fn fn, Type t, std::span<const FoldValue> args, FoldValue& out) {
 }
 
 bool fold_convert(const FoldValue& x, Type t, FoldValue& out) {
-    static const bool cast_folds = builtin_info(Fn::Cast).foldable;
-    if (cast_folds && is_triple(t) && x.type != Type::String) {
-        // fold_builtin's cast to a triple, without its dispatch: scalars broadcast,
-        // triples copy, and NaN/Inf do not fold.
-        const bool triple = is_triple(x.type);
-        for (int l = 0; l < 3; ++l) out.v[l] = x.v[triple ? l : 0];
-        if (!std::isfinite(out.v[0]) || !std::isfinite(out.v[1]) || !std::isfinite(out.v[2])) return false;
-        out.type = t;
-        return true;
-    }
+    // Cast is foldable (builtins.h), so a cast to a triple folds as fold_builtin's would.
+    if (is_triple(t) && x.type != Type::String) return fold_to_triple(x, t, out);
     if (!fold_builtin(Fn::Cast, t, std::span<const FoldValue>(&x, 1), out)) return false;
     out.type = t;
     out = normalised(out);
@@ -132,6 +124,7 @@ uint32_t TemplateMemo::next() {
     if (++clock_ == 0) {
         // The clock wrapped: forget every entry (re-evaluation gives the same values).
         std::fill(stamp_.begin(), stamp_.end(), 0);
+        for (ConstEntry& e : const_cache_) e.stamp = 0;
         clock_ = 1;
         pass_ = ++clock_;
         return ++clock_;
@@ -206,13 +199,21 @@ inline bool fold_luminance(const Val& a, Val& d) {
 // on a varying condition is built by the walk itself, at the point where the walk
 // builds it (its condition, computed again, finds the terms the program built).
 Val TemplateEval::run(const TProgram& p) {
+    exec(p, nullptr, nullptr);
+    const Val* bank[3] = {regs_, slots_, rs_.pconsts.data()};
+    return bank[p.result >> kOperandIndexBits][p.result & ((1u << kOperandIndexBits) - 1)];
+}
+
+bool TemplateEval::exec(const TProgram& p, Val* slots, Val* fields) {
     const PInstr* code = rs_.pcode.data() + p.begin;
     Val* r = regs_;
     // The banks of the operands, in the order of kOperandRegister, Slot and Const.
     const Val* bank[3] = {r, slots_, rs_.pconsts.data()};
     auto opnd = [&](uint16_t x) -> const Val& { return bank[x >> kOperandIndexBits][x & ((1u << kOperandIndexBits) - 1)]; };
-    for (uint32_t pc = 0; pc < p.count;) {
-        const PInstr& in = code[pc++];
+    // A pointer, not an index, to the next instruction: one add per step.
+    const PInstr* const end = code + p.count;
+    for (const PInstr* next = code; next != end;) {
+        const PInstr& in = *next++;
         switch (in.op) {
             case POp::Option: {
                 float f[3] = {float(option_values_[in.a]), 0, 0};
@@ -226,9 +227,12 @@ Val TemplateEval::run(const TProgram& p) {
                 break;
             }
             case POp::Call: run_call(in, bank); break;
-#define CL_FOLD(OP, N, KERNEL)                                                 \
-    case POp::OP:                                                              \
-        if (!fold_lanes<N>(in, bank, r[in.dst], KERNEL)) run_call(in, bank);   \
+// The kernel goes in as a lambda, not a function pointer: each fold then has its own
+// instantiation of fold_lanes, with the kernel inlined (one shared instantiation per
+// arity called the kernels indirectly, once per lane).
+#define CL_FOLD(OP, N, KERNEL)                                                                              \
+    case POp::OP:                                                                                           \
+        if (!fold_lanes<N>(in, bank, r[in.dst], [](auto... x) { return KERNEL(x...); })) run_call(in, bank); \
         break;
             CL_FOLD(Add, 2, k::add)
             CL_FOLD(Sub, 2, k::sub)
@@ -254,7 +258,8 @@ Val TemplateEval::run(const TProgram& p) {
                 if (x.is_const) {
                     Val v;
                     v.is_const = true;
-                    if (fold_convert(x.c, in.type, v.c)) {
+                    if (is_triple(in.type) && x.c.type != Type::String ? fold_to_triple(x.c, in.type, v.c)
+                                                                       : fold_convert(x.c, in.type, v.c)) {
                         r[in.dst] = v;
                         break;
                     }
@@ -277,17 +282,42 @@ Val TemplateEval::run(const TProgram& p) {
                     walking_ = true;
                     r[in.dst] = compute(rs_.tnodes[sel.node]);
                     walking_ = false;
-                    pc = sel.end;
+                    next = code + sel.end;
                     break;
                 }
-                if (!(c.c.v[0] != 0)) pc = uint32_t(in.a);
+                if (!(c.c.v[0] != 0)) next = code + in.a;
                 break;
             }
-            case POp::Jump: pc = uint32_t(in.a); break;
+            case POp::Jump: next = code + in.a; break;
             case POp::Move: r[in.dst] = opnd(in.src[0]); break;
+            case POp::Walk:
+                // The registers are in use: the pure parts below are walked too.
+                walking_ = true;
+                r[in.dst] = val(uint32_t(in.a));
+                walking_ = false;
+                break;
+            // A slot's value is canonical already (bound from the arena, a field or a
+            // where-binding): only computed values need their zeros cleared.
+            case POp::StoreSlot: {
+                const Val& v = opnd(in.src[0]);
+                slots[in.a] = (in.src[0] >> kOperandIndexBits) == kOperandSlot ? v : canonical(v);
+                break;
+            }
+            case POp::Guard: {
+                const Val& v = opnd(in.src[0]);
+                if (in.a ? (v.is_const && v.c.v[0] == 0) : (!v.is_const || v.c.v[0] == 0)) return false;
+                break;
+            }
+            case POp::StoreField: {
+                const Val& v = opnd(in.src[0]);
+                fields[in.a] = (in.src[0] >> kOperandIndexBits) == kOperandSlot ? v : canonical(v);
+                break;
+            }
+            // The program builder emits only the operations above: no range check.
+            default: __builtin_unreachable();
         }
     }
-    return opnd(p.result);
+    return true;
 }
 
 TermId TemplateEval::operand_term(uint16_t x, const Val* const* bank) {
@@ -349,11 +379,15 @@ Val TemplateEval::of_term(TermId t) const {
 
 TermId TemplateEval::term(const Val& v) {
     if (v.id != kNoTerm) return v.id;
+    TermId id = memo_.const_term(v.c);
+    if (id != kNoTerm) return id;
     switch (v.c.type) {
-        case Type::Int: return m_.const_int(int(v.c.v[0]));
-        case Type::Float: return m_.const_float(v.c.v[0]);
-        default: return m_.const_triple(v.c.type, v.c.v[0], v.c.v[1], v.c.v[2]);
+        case Type::Int: id = m_.const_int(int(v.c.v[0])); break;
+        case Type::Float: id = m_.const_float(v.c.v[0]); break;
+        default: id = m_.const_triple(v.c.type, v.c.v[0], v.c.v[1], v.c.v[2]); break;
     }
+    memo_.put_const_term(v.c, id);
+    return id;
 }
 
 TermId TemplateEval::constant(int32_t index) {

@@ -14,6 +14,8 @@
 // value of a shared node for one application, and of a slot-free one for a whole pass.
 // Re-evaluating such a node would re-intern the same terms in the same order, so the
 // memo changes the time, never the arena.
+#include <bit>
+#include <cmath>
 #include <span>
 #include <vector>
 
@@ -22,6 +24,19 @@
 #include "rewrite/rule_set.h"
 
 namespace cl::rw {
+
+// A value as a slot or field keeps it: the arena does not tell -0 from +0, so
+// neither may the bindings (a sign of zero would otherwise leak across rules).
+inline Val canonical(Val v) {
+    if (v.is_const)
+        for (float& x : v.c.v) {
+            // Clears the sign bit of a zero only: a mask, not a branch per lane.
+            uint32_t b = std::bit_cast<uint32_t>(x);
+            b &= (b << 1) == 0 ? 0u : ~0u;
+            x = std::bit_cast<float>(b);
+        }
+    return v;
+}
 
 // Whether two values would be the same term: equal constants (hash-consing merges
 // them) or the identical term.
@@ -34,6 +49,15 @@ bool same_value(const Val& a, const Val& b);
 bool fold_call(Fn fn, Type t, std::span<const FoldValue> args, FoldValue& out);
 // A conversion of a constant to type `t`; false if it does not fold.
 bool fold_convert(const FoldValue& x, Type t, FoldValue& out);
+// fold_convert to a triple type `t` of a numeric x, inline: fold_builtin's cast without
+// its dispatch (scalars broadcast, triples copy, NaN/Inf do not fold).
+inline bool fold_to_triple(const FoldValue& x, Type t, FoldValue& out) {
+    const bool triple = is_triple(x.type);
+    for (int l = 0; l < 3; ++l) out.v[l] = x.v[triple ? l : 0];
+    if (!std::isfinite(out.v[0]) || !std::isfinite(out.v[1]) || !std::isfinite(out.v[2])) return false;
+    out.type = t;
+    return true;
+}
 // The value of a numeric template constant (ints and floats broadcast).
 FoldValue const_fold_value(const ConstValue& c);
 
@@ -57,6 +81,21 @@ public:
     // next pass resets only those (a string constant's term belongs to one material).
     std::vector<uint32_t>& consts_set() { return consts_set_; }
 
+    // The constant terms interned in this pass, by value: most rules build the same
+    // few constants (0, 1, colour(1), an IOR), and a hit skips the arena's hashing.
+    // The entry for c (kNoTerm if none); put_const_term records one.
+    TermId const_term(const FoldValue& c) const {
+        const ConstEntry& e = const_cache_[const_slot(c)];
+        return e.stamp == pass_ && e.type == c.type && std::bit_cast<uint32_t>(e.v[0]) == std::bit_cast<uint32_t>(c.v[0]) &&
+                       std::bit_cast<uint32_t>(e.v[1]) == std::bit_cast<uint32_t>(c.v[1]) &&
+                       std::bit_cast<uint32_t>(e.v[2]) == std::bit_cast<uint32_t>(c.v[2])
+                   ? e.id
+                   : kNoTerm;
+    }
+    void put_const_term(const FoldValue& c, TermId id) {
+        const_cache_[const_slot(c)] = {pass_, c.type, {c.v[0], c.v[1], c.v[2]}, id};
+    }
+
     bool has(uint32_t node, TMemo m) const { return stamp_[node] == current(m); }
     Val& get(uint32_t node) { return val_[node]; }
     void put(uint32_t node, TMemo m, const Val& v) {
@@ -65,6 +104,18 @@ public:
     }
 
 private:
+    struct ConstEntry {
+        uint32_t stamp = 0;
+        Type type = Type::Float;
+        float v[3] = {0, 0, 0};
+        TermId id = kNoTerm;
+    };
+    static constexpr size_t kConstCacheBits = 6;
+    static size_t const_slot(const FoldValue& c) {
+        uint32_t h = std::bit_cast<uint32_t>(c.v[0]) * 0x9e3779b1u ^ std::bit_cast<uint32_t>(c.v[1]) * 0x85ebca6bu ^
+                     std::bit_cast<uint32_t>(c.v[2]) * 0xc2b2ae35u ^ uint32_t(c.type);
+        return (h * 0x9e3779b1u) >> (32 - kConstCacheBits);
+    }
     uint32_t current(TMemo m) const { return m == TMemo::Pass ? pass_ : app_; }
     uint32_t next();
 
@@ -72,6 +123,7 @@ private:
     std::vector<Val> val_;
     std::vector<Val> regs_;
     std::vector<uint32_t> consts_set_;
+    ConstEntry const_cache_[size_t(1) << kConstCacheBits];
     uint32_t clock_ = 0, pass_ = 0, app_ = 0;
 };
 
@@ -96,6 +148,12 @@ public:
     TermId eval(uint32_t node) { return term_at(node, val(node)); }
     TermId term(const Val& v);
     Val of_term(TermId t) const;
+    // Runs a rule's program (RuleSet::rule_programs): its where-bindings go to `slots`
+    // (which become the slots), its fields to `fields`; false if a guard fails.
+    bool run_rule(const TProgram& p, Val* slots, Val* fields) {
+        slots_ = slots;
+        return exec(p, slots, fields);
+    }
 
 private:
     // The term of value v of `node`; a memoised node keeps the term it interned.
@@ -115,6 +173,8 @@ private:
     }
     // Runs a program: the walk's result, and the walk's terms in the walk's order.
     Val run(const TProgram& p);
+    // The loop of run and run_rule; slots and fields are for a rule's program only.
+    bool exec(const TProgram& p, Val* slots, Val* fields);
     Val compute(const TNode& t);
     // A Call instruction that the fast folds did not take; bank: the operand banks.
     void run_call(const PInstr& in, const Val* const* bank);

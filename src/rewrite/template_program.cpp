@@ -9,6 +9,11 @@
 // computed in one arm counts as not computed after it (it is computed again where it
 // is used next), so every path computes what it reads. A select on a varying
 // condition is left to the walk, which builds both arms and the select term.
+//
+// Each rule also gets one program for all its templates (compile_rule): the
+// where-bindings, guards and fields in try_rule's order, ending in stores to the slots
+// and fields and in guard tests, so that the sub-expressions they share are computed
+// once per application and the rule runs in one loop instead of one per template.
 #include <vector>
 
 #include "rewrite/compiler.h"
@@ -119,6 +124,8 @@ public:
         }
         for (uint32_t x : entries)
             if (rs_.tprogram[x] < 0 && !leaf_op(rs_.tnodes[x].op) && pure(x, 0)) compile(x);
+        rs_.rule_programs.assign(rs_.rules.size(), TProgram{});
+        for (size_t i = 0; i < rs_.rules.size(); ++i) rs_.rule_programs[i] = compile_rule(rs_.rules[i]);
     }
 
 private:
@@ -151,6 +158,52 @@ private:
         rs_.tprogram[root] = int32_t(rs_.programs.size());
         rs_.programs.push_back({begin_, uint32_t(rs_.pcode.size()) - begin_, result});
         if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
+    }
+
+    // A rule's where-bindings, guards and fields as one program, in try_rule's order.
+    // What one of them computed outside a select stays in its register for the next
+    // ones: computing it again would find the same terms, so sharing changes only the
+    // time. Returns an empty program if the rule does not fit.
+    TProgram compile_rule(const Rule& r) {
+        begin_ = uint32_t(rs_.pcode.size());
+        selects_begin_ = rs_.pselects.size();
+        nregs_ = 0;
+        failed_ = false;
+        auto store = [&](POp op, int32_t a, uint16_t value) {
+            PInstr in;
+            in.op = op;
+            in.a = a;
+            in.src[0] = value;
+            push(in);
+        };
+        for (auto& [slot, tmpl] : r.wheres) store(POp::StoreSlot, slot, emit_root(tmpl));
+        for (const Guard& g : r.guards) store(POp::Guard, g.maybe ? 1 : 0, emit_root(g.tmpl));
+        for (size_t i = 0; i < r.field_tmpls.size(); ++i) store(POp::StoreField, int32_t(i), emit_root(r.field_tmpls[i]));
+        restore(0);
+        for (uint32_t x : assigned_) reg_[x] = kNone;
+        assigned_.clear();
+        if (failed_ || here() == 0) {
+            rs_.pcode.resize(begin_);
+            rs_.pselects.resize(selects_begin_);
+            return {};
+        }
+        if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
+        return {begin_, here(), 0};
+    }
+
+    // The operand of a root of a rule's program: a pure node's code, or the walk of
+    // one that is not pure (which builds closures, strings or arrays).
+    uint16_t emit_root(uint32_t x) {
+        const TNode& t = rs_.tnodes[x];
+        if (t.op == TOp::Slot || (t.op == TOp::Const && numeric_const(rs_, t)) || pure(x, 0)) return emit(x, 0);
+        if (avail_[x] || failed_) return reg_[x] == kNone ? 0 : reg_[x];
+        PInstr in;
+        in.op = POp::Walk;
+        in.a = int32_t(x);
+        in.dst = reg(x);
+        push(in);
+        mark(x);
+        return in.dst;
     }
 
     uint16_t reg(uint32_t x) {

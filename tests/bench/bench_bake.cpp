@@ -8,8 +8,9 @@
 // once with zip output and once uncompressed; then the compute-only throughput (no
 // file I/O, inputs resident, interleaved half output as the baker hands to the
 // encoder) for that graph, the fused-loop ceiling for it (the same chain as one hand
-// loop over the resident planes) and their ratio, and 4 octaves of perlin noise
-// mixing two colours. Figures are medians over the runs.
+// loop over the resident planes), the memory-streaming ceiling (the same planes and
+// output, the arithmetic in registers: what memory bandwidth allows), the ratios,
+// and 4 octaves of perlin noise mixing two colours. Figures are medians over the runs.
 //
 // The load average is printed before and after (the machine may be shared).
 //
@@ -39,6 +40,7 @@
 
 #include "bake/baker.h"
 #include "bake/half_rows.h"
+#include "bake/half_simd.h"
 #include "eval/evaluator.h"
 #include "eval/texture.h"
 
@@ -233,6 +235,48 @@ void ceiling(const eval::TextureCache::Planes& a, const eval::TextureCache::Plan
     });
 }
 
+// The memory-streaming ceiling for the texture graph: the same resident planes and
+// the same interleaved half output, and nothing but the arithmetic, eight texels per
+// step in registers (no temporaries, no texel addressing, no checks). Multiply and
+// add stay separate (no FMA) so that its bits are the evaluator's and can be
+// compared. On a machine whose memory bandwidth binds, no evaluator can beat it.
+[[gnu::target("avx2,f16c")]] inline __m256 streaming_channel(const float* pa, const float* pb) {
+    const __m256 s = _mm256_add_ps(_mm256_mul_ps(_mm256_loadu_ps(pa), _mm256_set1_ps(0.7f)),
+                                   _mm256_mul_ps(_mm256_loadu_ps(pb), _mm256_set1_ps(0.5f)));
+    return _mm256_min_ps(_mm256_max_ps(s, _mm256_setzero_ps()), _mm256_set1_ps(1.0f));
+}
+
+[[gnu::target("avx2,f16c")]] void streaming_rows(const eval::TextureCache::Planes& a,
+                                                 const eval::TextureCache::Planes& b, int size, int y0, int y1,
+                                                 uint16_t* out) {
+    for (int y = y0; y < y1; ++y) {
+        const size_t row = size_t(y) * size_t(size);
+        int x = 0;
+        for (; x + 8 <= size; x += 8) {
+            const size_t i = row + size_t(x);
+            bake::simd::store_rgb8(streaming_channel(a.plane[0] + i, b.plane[0] + i),
+                                   streaming_channel(a.plane[1] + i, b.plane[1] + i),
+                                   streaming_channel(a.plane[2] + i, b.plane[2] + i), out + i * 3);
+        }
+        for (; x < size; ++x)  // a row that is not a multiple of 8 texels
+            for (int c = 0; c < 3; ++c) {
+                const size_t i = row + size_t(x);
+                out[i * 3 + size_t(c)] =
+                    bake::float_to_half_clamped(std::min(std::max(0.7f * a.plane[c][i] + 0.5f * b.plane[c][i], 0.0f), 1.0f));
+            }
+    }
+}
+
+void streaming(const eval::TextureCache::Planes& a, const eval::TextureCache::Planes& b, int size,
+               std::vector<uint16_t>& out) {
+    out.resize(size_t(size) * size * 3);
+    tbb::parallel_for(tbb::blocked_range<int>(0, size, 4), [&](const tbb::blocked_range<int>& rr) {
+        const double c0 = thread_cpu_seconds();
+        streaming_rows(a, b, size, rr.begin(), rr.end(), out.data());
+        g_work_cpu.fetch_add(thread_cpu_seconds() - c0);
+    });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -349,11 +393,35 @@ int main(int argc, char** argv) {
         Timing tc = median_seconds(runs, timed([&] { ceiling(pa, pb, size, ceil_buf); }));
         const std::string w_ceil = work_fig(tc);
         if (ceil_buf != buf) fmt::print(stderr, "bench_bake: the evaluator's compute-only output differs from the ceiling loop\n");
-        fmt::print("compute only, texture graph:                      {} {{{}}}  Mpx/s  (goal >= 600; direct texel lanes {:.0f}%)\n",
+        std::string stream_line = "n/a (no AVX2/F16C)";
+        double r_wall = 0, r_cpu = 0;
+        if (bake::have_f16c() && __builtin_cpu_supports("avx2")) {
+            std::vector<uint16_t> stream_buf;
+            streaming(pa, pb, size, stream_buf);
+            Timing ts = median_seconds(runs, timed([&] { streaming(pa, pb, size, stream_buf); }));
+            const std::string w_stream = work_fig(ts);
+            if (stream_buf != buf)
+                fmt::print(stderr, "bench_bake: the evaluator's compute-only output differs from the streaming loop\n");
+            stream_line = fmt::format("{} {{{}}}", fig(ts), w_stream);
+            r_wall = ts.wall / t.wall, r_cpu = std::stod(w_cl) / std::max(1e-9, std::stod(w_stream));
+        }
+        const double bytes = double(size) * size * (2 * 3 * 4 + 3 * 2);  // per pass: 6 float planes in, half RGB out
+        fmt::print("compute only, texture graph:                      {} {{{}}}  Mpx/s  (direct texel lanes {:.0f}%)\n",
                    fig(t), w_cl, 100.0 * double(direct) / double(std::max<size_t>(1, direct + filtered)));
         fmt::print("fused-loop ceiling, texture graph (hand loop):    {} {{{}}}  Mpx/s\n", fig(tc), w_ceil);
-        fmt::print("  evaluator / ceiling: {:.2f} by wall, {:.2f} by worker CPU (goal >= 0.5)\n", tc.wall / t.wall,
+        fmt::print("memory-streaming ceiling (registers only):        {}  Mpx/s  ({:.0f} bytes/texel)\n", stream_line,
+                   bytes / (double(size) * size));
+        fmt::print("  evaluator / hand loop:  {:.2f} by wall, {:.2f} by worker CPU\n", tc.wall / t.wall,
                    std::stod(w_cl) / std::max(1e-9, std::stod(w_ceil)));
+        fmt::print("  evaluator / streaming:  {:.2f} by wall, {:.2f} by worker CPU\n", r_wall, r_cpu);
+        // The issue's goal is absolute (600 Mpx/s, half of a 1.2 Gpx/s fused-loop
+        // ceiling); where memory bandwidth caps even the streaming loop below that,
+        // the ratio to the measured ceiling is the figure that can be compared.
+        fmt::print("  goal (issue): >= 600 Mpx/s; evaluator {:.1f} Mpx/s by worker CPU = {:.2f} of it\n",
+                   std::stod(w_cl), std::stod(w_cl) / 600.0);
+        fmt::print("  goal (measured ceiling): evaluator / streaming {:.2f} by worker CPU, against the issue's\n"
+                   "    >= 0.5 of the ceiling (streaming is memory-bound here: no evaluator can pass it)\n",
+                   r_cpu);
     }
     {
         Graph g = perlin_graph();

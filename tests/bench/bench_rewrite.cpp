@@ -12,9 +12,13 @@
 // Ends with the process CPU time and the load average, since the wall-clock medians
 // of a shared machine are pessimistic.
 //
-// Usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--dump FILE] [CORPUS...]
+// Usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--target NAME] [--dump FILE]
+//                      [--times FILE] [CORPUS...]
+// --target runs that target only (default: all three), e.g. under callgrind.
 // --dump writes every rewritten material (target, normal form, emitted OSL) to FILE, so
 // that two builds can be compared for identical output over the whole corpus.
+// --times writes one line per material and target: target, rewrite-alone median in us,
+// path (e.g. to pick the materials around the median for a callgrind run).
 // A CORPUS is a directory (every .osl below it) or a manifest file (one path a line,
 // relative to the manifest's folder). Default: shaders/manifest.txt and ../shared/corpus.
 #include <algorithm>
@@ -106,7 +110,9 @@ struct Settings {
     int full_reps = 5;
     size_t limit = 0;
     bool full = true;
-    std::string dump;  // file for the rewritten materials, empty for none
+    std::string dump;   // file for the rewritten materials, empty for none
+    std::string times;  // file for the per-material medians, empty for none
+    std::string target; // the only target to run, empty for all
 };
 
 std::vector<Input> load_corpus(const std::string& corpus, const Settings& set) {
@@ -141,8 +147,10 @@ void print_row(const char* what, const std::vector<double>& per_material) {
 }
 
 // Runs every target over one corpus; returns false if a rewrite or emit failed.
-bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, const Settings& set, FILE* dump) {
+bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, const Settings& set, FILE* dump,
+                  FILE* times) {
     for (const char* name : kTargets) {
+        if (!set.target.empty() && set.target != name) continue;
         cl::SourceManager sm;
         cl::Diagnostics diag(sm);
         auto rs = cl::rw::load_rule_set(cl::rw::rules_path_for_target(name), sm, diag);
@@ -176,6 +184,7 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
                              cl::emit_osl(res.material).c_str());
             }
             hot.push_back(percentile(t_hot, 0.5));
+            if (times) std::fprintf(times, "%s\t%.3f\t%s\n", name, hot.back(), in.path.c_str());
             hot_cpu.push_back(percentile(t_cpu, 0.5));
             hot_copy.push_back(percentile(t_copy, 0.5));
             if (!set.full) continue;
@@ -219,12 +228,20 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--limit") && i + 1 < argc) set.limit = size_t(std::atol(argv[++i]));
         else if (!std::strcmp(argv[i], "--no-full")) set.full = false;
         else if (!std::strcmp(argv[i], "--dump") && i + 1 < argc) set.dump = argv[++i];
+        else if (!std::strcmp(argv[i], "--times") && i + 1 < argc) set.times = argv[++i];
+        else if (!std::strcmp(argv[i], "--target") && i + 1 < argc) set.target = argv[++i];
         else if (argv[i][0] == '-') {
-            std::fprintf(stderr, "usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--dump FILE] [CORPUS...]\n");
+            std::fprintf(stderr, "usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--target NAME] "
+                                 "[--dump FILE] [--times FILE] [CORPUS...]\n");
             return 2;
         } else {
             corpora.push_back(argv[i]);
         }
+    }
+    if (!set.target.empty() && std::find(std::begin(kTargets), std::end(kTargets), set.target) == std::end(kTargets)) {
+        std::fprintf(stderr, "bench_rewrite: unknown target '%s' (diffuse, glossy_diffuse, metallic_roughness)\n",
+                     set.target.c_str());
+        return 2;
     }
     if (corpora.empty()) corpora = {std::string(CL_SHADERS_DIR) + "/manifest.txt", std::string(CL_SHARED_DIR) + "/corpus"};
 
@@ -236,6 +253,11 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "bench_rewrite: cannot write %s\n", set.dump.c_str());
         return 2;
     }
+    std::unique_ptr<FILE, int (*)(FILE*)> times(nullptr, &std::fclose);
+    if (!set.times.empty() && !(times = {std::fopen(set.times.c_str(), "w"), &std::fclose})) {
+        std::fprintf(stderr, "bench_rewrite: cannot write %s\n", set.times.c_str());
+        return 2;
+    }
     auto wall0 = Clock::now();
     for (const std::string& corpus : corpora) {
         std::vector<Input> inputs = load_corpus(corpus, set);
@@ -243,7 +265,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "bench_rewrite: no materials in %s\n", corpus.c_str());
             return 1;
         }
-        if (!bench_corpus(corpus, inputs, set, dump.get())) {
+        if (!bench_corpus(corpus, inputs, set, dump.get(), times.get())) {
             std::fprintf(stderr, "bench_rewrite: a rewrite or emit failed on %s\n", corpus.c_str());
             return 1;
         }

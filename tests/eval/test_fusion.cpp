@@ -51,8 +51,9 @@ TEST_CASE("a clamped weighted sum is one fused instruction with the unfused bits
     TermId root = m.apply(Fn::Clamp, {sum, m.const_float(-1.0f), m.const_float(1.0f)});
     std::vector<TermId> roots = {root};
     Program p = Program::compile(m, roots);
-    // The weighted sum, the clamp writing the output, the in-place check.
-    CHECK(p.instruction_count() == 3);
+    // One instruction: the weighted sum, clamped, written to the output and checked
+    // for NaN/Inf in the same loop.
+    CHECK(p.instruction_count() == 1);
     auto out = test::run_roots(p, l.in);
     for (size_t i = 0; i < kN; ++i) {
         const float want = std::min(std::max(weighted(l.u[i], 0.7f, l.v[i], 0.3f), -1.0f), 1.0f);
@@ -120,7 +121,7 @@ TEST_CASE("NaN and Inf written by a fused producer are scrubbed and counted in p
     TermId root = m.apply(Fn::Add, {m.apply(Fn::Mul, {u, m.const_float(2.0f)}), m.apply(Fn::Mul, {v, m.const_float(0.5f)})});
     std::vector<TermId> roots = {root};
     Program p = Program::compile(m, roots);
-    CHECK(p.instruction_count() == 2);  // the weighted sum into the output, the check
+    CHECK(p.instruction_count() == 1);  // the weighted sum into the output, checked as it is written
     size_t bad = 0;
     auto out = test::run_roots(p, l.in, &bad);
     CHECK(bad == 3);
@@ -132,4 +133,61 @@ TEST_CASE("NaN and Inf written by a fused producer are scrubbed and counted in p
         INFO("lane " << i);
         REQUIRE(same_bits(out[0][0][i], weighted(l.u[i], 2.0f, l.v[i], 0.5f)));
     }
+}
+
+TEST_CASE("clamped multiply-adds: constant and varying bounds, NaN through the clamp, per-root counts",
+          "[eval][fusion]") {
+    Lanes l(19);
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    l.u[10] = nan, l.u[400] = inf, l.v[520] = nan;
+    Material m;
+    TermId u = m.global(GlobalId::u), v = m.global(GlobalId::v), px = m.component(m.global(GlobalId::P), 0);
+    // clamp(u * 0.5 + 0.25, 0, 1): MulAddClamp with every operand but u constant.
+    TermId a = m.apply(Fn::Clamp, {m.apply(Fn::Add, {m.apply(Fn::Mul, {u, m.const_float(0.5f)}), m.const_float(0.25f)}),
+                                   m.const_float(0.0f), m.const_float(1.0f)});
+    // clamp(u * px + v, -px, 2): a varying addend and a varying bound.
+    TermId b = m.apply(Fn::Clamp, {m.apply(Fn::Add, {m.apply(Fn::Mul, {u, px}), v}), m.apply(Fn::Neg, {px}),
+                                   m.const_float(2.0f)});
+    // clamp(u * v + px * 3, lo = v, 1): a weighted sum with varying weight and bound.
+    TermId c = m.apply(Fn::Clamp, {m.apply(Fn::Add, {m.apply(Fn::Mul, {u, v}), m.apply(Fn::Mul, {px, m.const_float(3.0f)})}),
+                                   v, m.const_float(1.0f)});
+    // The clamped sum read by a second op: it stays a register, not an output.
+    TermId d = m.apply(Fn::Mul, {a, m.const_float(4.0f)});
+    std::vector<TermId> roots = {a, b, c, d};
+    Program p = Program::compile(m, roots);
+    INFO(p.listing());
+    // a (kept in a register for d, then stored), b's negation, b, c and d (each written
+    // to its output), d's in-place check (a plain Mul checks in a second pass).
+    CHECK(p.instruction_count() == 7);
+    Evaluator e;
+    test::Outputs out(roots.size());
+    std::vector<std::array<float*, 3>> ptr(roots.size());
+    for (size_t r = 0; r < roots.size(); ++r)
+        for (int ch = 0; ch < 3; ++ch) out[r][ch].assign(kN, -777.0f), ptr[r][ch] = out[r][ch].data();
+    e.run(p, l.in, std::span<float* const[3]>(reinterpret_cast<float* const(*)[3]>(ptr.data()), ptr.size()));
+    auto scrubbed = [](float x) { return std::isnan(x) ? 0.0f : std::isinf(x) ? std::copysign(FLT_MAX, x) : x; };
+    auto clampk = [](float x, float lo, float hi) {  // the kernels' min(max(x, lo), hi), NaN passing through
+        const float y = lo > x ? lo : x;
+        return y > hi ? hi : y;
+    };
+    size_t want_bad[4] = {0, 0, 0, 0};
+    for (size_t i = 0; i < kN; ++i) {
+        INFO("lane " << i);
+        volatile float ua = l.u[i] * 0.5f, up = l.u[i] * l.px[i], uv = l.u[i] * l.v[i], p3 = l.px[i] * 3.0f;
+        const float wa = clampk(ua + 0.25f, 0.0f, 1.0f);
+        const float wb = clampk(up + l.v[i], -l.px[i], 2.0f);
+        const float wc = clampk(uv + p3, l.v[i], 1.0f);
+        volatile float wd = wa * 4.0f;
+        const float want[4] = {wa, wb, wc, wd};
+        for (int r = 0; r < 4; ++r) {
+            want_bad[r] += !std::isfinite(want[r]);
+            REQUIRE(same_bits(out[size_t(r)][0][i], scrubbed(want[r])));
+        }
+    }
+    // A NaN sum passes through a clamp (a NaN bound does not reach the result), an
+    // infinite one clamps to a bound: a has lane 10, b lanes 10 and 520.
+    CHECK(want_bad[0] == 1);
+    CHECK(want_bad[1] == 2);
+    for (size_t r = 0; r < 4; ++r) CHECK(e.nonfinite_count(r) == want_bad[r]);
+    CHECK(e.nonfinite_count() == want_bad[0] + want_bad[1] + want_bad[2] + want_bad[3]);
 }

@@ -184,11 +184,11 @@ TEST_CASE("batched cell and perlin noise give noise1's bits (NaN for NaN), also 
         for (float& f : x) f = d(rng);
     }
     const float special[] = {0.0f, -0.0f, 1e20f, -1e20f, NAN, INFINITY, -INFINITY, 2147483648.0f, -0.5f, 0.999999f};
-    for (size_t i = 0; i < std::size(special); ++i) pts[i % 3][i] = special[i];
+    for (size_t i = 0; i < std::size(special); ++i) pts[i % 4][i] = special[i];
     const float* p[4] = {pts[0].data(), pts[1].data(), pts[2].data(), pts[3].data()};
     const float* per[4] = {p[0], p[0], p[0], p[0]};  // unused: not periodic
     for (NoiseKind k : {NoiseKind::Cell, NoiseKind::Perlin, NoiseKind::UPerlin})
-        for (int dims = 1; dims <= 3; ++dims) {
+        for (int dims = 1; dims <= 4; ++dims) {  // 4: perlin's (point, float) lane loop
             std::vector<float> o[3];
             for (auto& x : o) x.assign(n, -7.0f);
             float* out[3] = {o[0].data(), o[1].data(), o[2].data()};

@@ -236,3 +236,167 @@ TEST_CASE("template programs build what the walk builds, also on varying values"
         }
     }
 }
+
+TEST_CASE("a rule's one program builds what its templates build one by one") {
+    SourceManager sm;
+    Diagnostics diag(sm);
+    std::vector<std::unique_ptr<Material>> inputs;
+    for (const std::string& path : sample_shaders()) {
+        SourceManager msm;
+        Diagnostics mdiag(msm);
+        auto m = load_shader_file(path, msm, mdiag);
+        if (m && m->root != kNoTerm) inputs.push_back(std::move(m));
+    }
+    // Varying values too: selects and guards on varying conditions inside a rule's
+    // program (a layer whose top has a varying base colour: `if luminance(bc1) == 0`).
+    for (const char* e : {"layer(u * diffuse(N), phong(N, 20))","u * diffuse(N) + v * diffuse(normalize(N + dPdu))",
+                          "layer(u * dielectric_bsdf(N, vector(0), color(1), color(0), 0.1, 0.1, 1.5, \"ggx\"), "
+                          "v * phong(normalize(N + dPdu), 20))",
+                          "mix(phong(N, 10 + 20 * u), oren_nayar(N, 0.3 * v), v) + u * emission()"}) {
+        auto m = load_expression(e, sm, diag);
+        INFO(e);
+        REQUIRE(m);
+        inputs.push_back(std::move(m));
+    }
+    REQUIRE(inputs.size() > 100);
+    size_t walks = 0;
+    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+        auto fast = load_rule_set(rules_path_for_target(name), sm, diag);
+        REQUIRE(fast);
+        REQUIRE(fast->rule_programs.size() == fast->rules.size());
+        size_t compiled = 0;
+        for (size_t i = 0; i < fast->rules.size(); ++i) {
+            const Rule& r = fast->rules[i];
+            const TProgram& p = fast->rule_programs[i];
+            size_t roots = r.wheres.size() + r.guards.size() + r.field_tmpls.size();
+            // Every rule with templates fits in one program, which ends in its stores.
+            CHECK((p.count > 0) == (roots > 0));
+            compiled += p.count > 0;
+            size_t stores = 0;
+            for (uint32_t k = 0; k < p.count; ++k) {
+                const PInstr& in = fast->pcode[p.begin + k];
+                if (in.op == POp::Branch || in.op == POp::Jump) REQUIRE(uint32_t(in.a) <= p.count);
+                stores += in.op == POp::StoreSlot || in.op == POp::Guard || in.op == POp::StoreField;
+                walks += in.op == POp::Walk;  // array_mean(): the walk inside a program
+            }
+            CHECK(stores == (p.count ? roots : 0));
+        }
+        CHECK(compiled > fast->rules.size() / 2);
+        // The path it replaces: the same optimised templates, run one by one.
+        RuleSet by_template = *fast;
+        by_template.rule_programs.clear();
+        RewriteOptions defaults, overridden;
+        overridden.overrides = {{"merge_normals", 0.0}};
+        for (const RewriteOptions* opt : {&defaults, &overridden}) {
+            for (const auto& in : inputs) {
+                RewriteResult a = rewrite(*in, *fast, *opt);
+                RewriteResult b = rewrite(*in, by_template, *opt);
+                require_same_arena(a.material, b.material, std::string(name) + " " + in->source_path);
+                REQUIRE(a.form.state == b.form.state);
+                REQUIRE(a.rules_applied == b.rules_applied);
+                REQUIRE(a.approximated == b.approximated);
+            }
+        }
+    }
+    CHECK(walks > 0);
+}
+
+TEST_CASE("the evaluator's constant cache gives the terms the arena's constructors give") {
+    // More values than cache entries, with repeats, so entries collide and are replaced.
+    std::mt19937 rng(11);
+    std::vector<FoldValue> values;
+    const Type types[] = {Type::Float, Type::Color, Type::Int, Type::Vector, Type::Normal};
+    for (int i = 0; i < 600; ++i) {
+        FoldValue v;
+        v.type = types[rng() % std::size(types)];
+        float x = float(rng() % 40) * 0.25f - 5.0f;
+        if (rng() % 9 == 0) x = -0.0f;
+        v.v[0] = v.v[1] = v.v[2] = v.type == Type::Int ? float(int(x)) : x;
+        if (is_triple(v.type)) v.v[1 + rng() % 2] = float(rng() % 5);
+        values.push_back(v);
+    }
+    RuleSet rs;
+    Material cached, direct;
+    std::vector<TermId> consts;
+    std::vector<double> options;
+    TemplateMemo memo;
+    for (int pass = 0; pass < 2; ++pass) {
+        // The second pass is on a fresh arena: nothing of the first may be found.
+        if (pass) cached = direct = Material();
+        memo.begin_pass(rs.tnodes.size());
+        TemplateEval ev(cached, rs, consts.data(), options.data(), memo);
+        for (const FoldValue& c : values) {
+            Val v;
+            v.is_const = true;
+            v.c = c;
+            TermId want = c.type == Type::Int     ? direct.const_int(int(c.v[0]))
+                          : c.type == Type::Float ? direct.const_float(c.v[0])
+                                                  : direct.const_triple(c.type, c.v[0], c.v[1], c.v[2]);
+            REQUIRE(ev.term(v) == want);
+            REQUIRE(cached.size() == direct.size());
+        }
+    }
+}
+
+TEST_CASE("Material::call without constant arguments interns the call as it is") {
+    SourceManager sm;
+    Diagnostics diag(sm);
+    auto m = load_expression("diffuse(N)", sm, diag);
+    REQUIRE(m);
+    TermId u = m->global(GlobalId::u), v = m->global(GlobalId::v);
+    TermId uv = m->call(Fn::Mul, Type::Float, {u, v});
+    size_t checked = 0;
+    for (size_t f = 0; f < size_t(Fn::Count); ++f) {
+        Fn fn = Fn(f);
+        const BuiltinInfo& info = builtin_info(fn);
+        if (fn == Fn::Select || fn == Fn::Neg || fn == Fn::Cast || info.min_args < 1 || info.min_args > 3) continue;
+        TermId args[3] = {u, v, uv};
+        std::span<const TermId> in(args, size_t(info.min_args));
+        // What the arena holds for it (the slow path: intern as it is, since no fold
+        // and no identity applies to arguments that are not constants).
+        size_t before = m->size();
+        TermId got = m->call(fn, Type::Float, in);
+        TermId raw = m->intern(Op::Call, Type::Float, int32_t(fn), nullptr, in);
+        REQUIRE(got == raw);
+        REQUIRE(m->size() <= before + 1);
+        ++checked;
+    }
+    CHECK(checked > 20);
+    // With a constant argument the identities still apply: u * 1 = u, u + 0 = u.
+    CHECK(m->call(Fn::Mul, Type::Float, {u, m->const_float(1)}) == u);
+    CHECK(m->call(Fn::Add, Type::Float, {m->const_float(0), u}) == u);
+}
+
+TEST_CASE("the inline fold to a triple gives fold_builtin's cast bit for bit") {
+    const float special[] = {0.0f, -0.0f, 1.0f, -2.5f, 3e38f, std::numeric_limits<float>::infinity(),
+                             std::numeric_limits<float>::quiet_NaN()};
+    size_t folded = 0, refused = 0;
+    for (Type from : {Type::Int, Type::Float, Type::Color, Type::Point, Type::Normal}) {
+        for (Type to : {Type::Color, Type::Vector, Type::Point, Type::Normal}) {
+            for (float a : special) {
+                for (float b : special) {
+                    FoldValue x;
+                    x.type = from;
+                    x.v[0] = from == Type::Int ? std::trunc(a) : a;
+                    x.v[1] = is_triple(from) ? b : x.v[0];
+                    x.v[2] = is_triple(from) ? 0.5f : x.v[0];
+                    if (from == Type::Int && !std::isfinite(x.v[0])) continue;
+                    FoldValue fast, slow;
+                    bool fast_ok = fold_to_triple(x, to, fast);
+                    bool slow_ok = fold_builtin(Fn::Cast, to, std::span<const FoldValue>(&x, 1), slow);
+                    REQUIRE(fast_ok == slow_ok);
+                    if (!fast_ok) {
+                        ++refused;
+                        continue;
+                    }
+                    ++folded;
+                    REQUIRE(fast.type == to);
+                    for (int l = 0; l < 3; ++l)
+                        REQUIRE(std::bit_cast<uint32_t>(fast.v[l]) == std::bit_cast<uint32_t>(slow.v[l]));
+                }
+            }
+        }
+    }
+    CHECK(folded > 100);
+    CHECK(refused > 0);
+}
