@@ -12,9 +12,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
+#include <tuple>
 #include <unordered_map>
 
 #include "algebra/scalar_kernels.h"
@@ -28,6 +30,7 @@ struct Val {
     int nch = 1;
     uint32_t r[3] = {0, 0, 0};  // virtual registers
     int str = -1;               // string constant id, or -1
+    bool matrix = false;        // a matrix(...) term: its 16 kids hold the entries
 };
 
 enum class VKind : uint8_t { Temp, Const, Input };
@@ -54,6 +57,9 @@ public:
         }
         for (size_t i = 0; i < roots.size(); ++i) {
             const Val& v = vals_[roots[i]];
+            if (v.matrix)
+                fail(m_.term(roots[i]).loc, "a matrix value is not supported by the evaluator (only as the matrix of "
+                                            "transform())");
             int nch = is_triple(m_.term(roots[i]).type) ? 3 : 1;
             p_.root_channels.push_back(nch);
             for (int c = 0; c < nch; ++c) {
@@ -190,6 +196,101 @@ private:
         return out;
     }
 
+    // transform(M, x) with OSL's row-vector convention (x' = x M, translation in row 3):
+    // a point is divided by its w (unless w is 0, as OSL does, or the constant 1), a
+    // vector ignores the translation, and a normal goes by the inverse transpose, which
+    // needs the matrix to be constant (it is inverted here, in double). Products with a
+    // constant 0 or 1 entry are not emitted: most matrices are affine and sparse.
+    Val matrix_transform(const Term& t, TermId mat, TermId x_term, const Val& x) {
+        // A matrix shader parameter stands for its default, the matrix(...) term.
+        while (m_.term(mat).op == Op::Param) {
+            const ShaderParam& p = m_.params.at(static_cast<size_t>(m_.term(mat).ival));
+            if (p.default_value == kNoTerm) fail(t.loc, "transform() by a matrix parameter without a default");
+            mat = p.default_value;
+        }
+        if (m_.term(mat).op != Op::Call || m_.term(mat).fn() != Fn::MakeMatrix || m_.kids(mat).size() != 16)
+            fail(t.loc, "transform() needs a matrix(...) value the evaluator can read");
+        auto entries = m_.kids(mat);
+        uint32_t e[16];
+        float ev[16];
+        bool is_const[16], all_const = true;
+        for (int i = 0; i < 16; ++i) {
+            e[i] = reg(vals_[entries[size_t(i)]], 0);
+            float c[3];
+            is_const[i] = m_.const_value(entries[size_t(i)], c);
+            ev[i] = is_const[i] ? c[0] : 0.0f;
+            all_const = all_const && is_const[i];
+        }
+        const Type kind = m_.term(x_term).type;
+        if (kind == Type::Normal) {
+            if (!all_const) fail(t.loc, "transform() of a normal by a varying matrix is not supported by the evaluator");
+            double inv[16];
+            if (!invert4(ev, inv)) fail(t.loc, "transform() of a normal by a singular matrix");
+            // n'_i = sum_j n_j inverse(M)[i][j]: row i of the inverse.
+            for (int i = 0; i < 4; ++i)
+                for (int j = 0; j < 4; ++j) ev[4 * j + i] = float(inv[4 * i + j]);
+            for (int i = 0; i < 16; ++i) e[i] = konst(ev[i]);
+        }
+        auto term = [&](uint32_t xr, int idx, uint32_t acc, bool have) -> std::pair<uint32_t, bool> {
+            if (is_const[idx] && ev[idx] == 0.0f) return {acc, have};
+            bool one = is_const[idx] && ev[idx] == 1.0f;
+            uint32_t p = one ? xr : scalar_op(uint16_t(Fn::Mul), {xr, e[idx]});
+            return {have ? scalar_op(uint16_t(Fn::Add), {acc, p}) : p, true};
+        };
+        const bool point = kind == Type::Point;
+        uint32_t out[4];
+        for (int col = 0; col < (point ? 4 : 3); ++col) {
+            uint32_t acc = 0;
+            bool have = false;
+            for (int row = 0; row < 3; ++row) std::tie(acc, have) = term(reg(x, row), 4 * row + col, acc, have);
+            if (point) {
+                int idx = 12 + col;
+                if (!(is_const[idx] && ev[idx] == 0.0f)) {
+                    have ? (acc = scalar_op(uint16_t(Fn::Add), {acc, e[idx]})) : (acc = e[idx]);
+                    have = true;
+                }
+            }
+            out[col] = have ? acc : konst(0.0f);
+        }
+        if (point) {
+            const bool w_const = is_const[3] && is_const[7] && is_const[11] && is_const[15];
+            const bool affine = w_const && ev[3] == 0 && ev[7] == 0 && ev[11] == 0;
+            if (!(affine && (ev[15] == 1.0f || ev[15] == 0.0f))) {
+                // w = 0 leaves the point undivided (OSL's robust multVecMatrix).
+                uint32_t w = out[3];
+                uint32_t nz = scalar_op(uint16_t(Fn::Ne), {w, konst(0.0f)});
+                uint32_t safe_w = scalar_op(uint16_t(Fn::Select), {nz, w, konst(1.0f)});  // nz ? w : 1
+                for (int c = 0; c < 3; ++c) out[c] = scalar_op(uint16_t(Fn::Div), {out[c], safe_w});
+            }
+        }
+        return triple_val(out[0], out[1], out[2]);
+    }
+
+    // Inverse of a row-major 4x4 matrix by Gauss-Jordan with partial pivoting, in double.
+    static bool invert4(const float m[16], double inv[16]) {
+        double a[4][8];
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 8; ++j) a[i][j] = j < 4 ? double(m[4 * i + j]) : (j - 4 == i ? 1.0 : 0.0);
+        for (int c = 0; c < 4; ++c) {
+            int p = c;
+            for (int r = c + 1; r < 4; ++r)
+                if (std::fabs(a[r][c]) > std::fabs(a[p][c])) p = r;
+            if (!(std::fabs(a[p][c]) > 1e-30)) return false;
+            if (p != c)
+                for (int j = 0; j < 8; ++j) std::swap(a[p][j], a[c][j]);
+            double d = a[c][c];
+            for (int j = 0; j < 8; ++j) a[c][j] /= d;
+            for (int r = 0; r < 4; ++r)
+                if (r != c) {
+                    double f = a[r][c];
+                    for (int j = 0; j < 8; ++j) a[r][j] -= f * a[c][j];
+                }
+        }
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) inv[4 * i + j] = a[i][j + 4];
+        return true;
+    }
+
     const std::string& str_arg(TermId call, size_t i, const char* what) {
         TermId a = m_.kid(call, i);
         if (vals_[a].str < 0) fail(m_.term(a).loc, fmt::format("{} must be a constant string", what));
@@ -250,6 +351,10 @@ private:
                 if (is_triple(m_.term(k).type)) return true;
             return false;
         };
+        for (const Val& v : a)
+            if (v.matrix && fn != Fn::Transform)
+                fail(t.loc, fmt::format("a matrix value in '{}' is not supported by the evaluator (only as the matrix "
+                                        "of transform())", builtin_info(fn).name));
         switch (fn) {
             case Fn::Div: return lanewise(int_result ? uint16_t(Opc::IDiv) : code, a, nch);
             case Fn::Mod: return lanewise(int_result ? uint16_t(Opc::IMod) : code, a, nch);
@@ -294,8 +399,13 @@ private:
                     fail(t.loc, "component index must be a constant 0, 1 or 2");
                 return scalar_val(reg(a[0], static_cast<int>(idx[0])));
             }
+            case Fn::MakeMatrix: {
+                // Not a value of its own: transform() reads the 16 entries (the kids).
+                Val v;
+                v.matrix = true;
+                return v;
+            }
             case Fn::MakeArray:
-            case Fn::MakeMatrix:
                 fail(t.loc, fmt::format("'{}' values are not supported by the evaluator", builtin_info(fn).name));
             case Fn::Hypot: return lanewise(code, a, 1);
             case Fn::Dot: return triple_op(Opc::Dot, {a[0], a[1]}, 1);
@@ -320,9 +430,9 @@ private:
             case Fn::Transform: {
                 // Named spaces: materials are evaluated in common (world) space with
                 // no object transform, so every named space is the identity (documented).
+                if (a.size() == 2 && a[0].matrix) return matrix_transform(t, kids[0], kids[1], a[1]);
                 for (size_t i = 0; i + 1 < kids.size(); ++i)
-                    if (a[i].str < 0)
-                        fail(t.loc, "transform() by a matrix is not supported by the evaluator; use named spaces");
+                    if (a[i].str < 0) fail(t.loc, "transform() needs a space name or a matrix");
                 Val v = a.back();
                 if (v.nch == 1) v.r[1] = v.r[2] = v.r[0];
                 v.nch = 3;

@@ -298,6 +298,17 @@ bool TextureCache::texel_exact(const float* s, const float* t, size_t n, int w, 
     return texel_mismatch(s, t, static_cast<int>(n), fw, x0) == 0;
 }
 
+// OIIO reports a file's read error once, to the thread that met it first: another
+// thread failing on the same broken file gets an empty message, so the path is always
+// named here (the message would otherwise depend on the thread timing).
+std::string TextureCache::lookup_error(const std::string& path, const char* what) const {
+    std::string why = impl_->ts->geterror();
+    while (!why.empty() && why.back() == '\n') why.pop_back();
+    if (why.empty()) return std::string("cannot read ") + what + " \"" + path + "\"";
+    if (why.find(path) == std::string::npos) why = std::string("cannot read ") + what + " \"" + path + "\": " + why;
+    return why;
+}
+
 bool TextureCache::lookup(int id, const TextureOptions& o, const ColorTransform* cc, size_t n, const float* s,
                           const float* t, const float* const* derivs, int nch, float* const* out,
                           std::string& error) {
@@ -315,8 +326,7 @@ bool TextureCache::lookup(int id, const TextureOptions& o, const ColorTransform*
         float dsdx = 0, dtdx = 0, dsdy = 0, dtdy = 0;
         if (derivs) dsdx = derivs[0][i], dtdx = derivs[1][i], dsdy = derivs[2][i], dtdy = derivs[3][i];
         if (!impl_->ts->texture(e.handle, thread, opt, s[i], t[i], dsdx, dtdx, dsdy, dtdy, nq, r)) {
-            error = impl_->ts->geterror();
-            if (error.empty()) error = "texture lookup failed";
+            error = lookup_error(e.info.path, "texture");
             return false;
         }
         if (cc && nq >= 3) cc->apply(r, 1, 4);
@@ -342,8 +352,7 @@ bool TextureCache::environment(int id, const TextureOptions& o, const ColorTrans
     for (size_t i = 0; i < n; ++i) {
         Imath::V3f d(R[0][i], R[1][i], R[2][i]);
         if (!impl_->ts->environment(e.handle, thread, opt, d, zero, zero, nq, r)) {
-            error = impl_->ts->geterror();
-            if (error.empty()) error = "environment lookup failed";
+            error = lookup_error(e.info.path, "environment");
             return false;
         }
         if (cc && nq >= 3) cc->apply(r, 1, 4);

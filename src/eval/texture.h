@@ -134,6 +134,8 @@ public:
     OIIO::TextureSystem* system() const;
 
 private:
+    // The error of a failed lookup of `path`, naming the file whatever OIIO says.
+    std::string lookup_error(const std::string& path, const char* what) const;
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -35,7 +35,7 @@ LLVM = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
 
 def mitsuba_seconds(mi, scene, spp, spp_pass):
     passes = max(1, spp // spp_pass)
-    mi.render(scene, spp=spp_pass, seed=7)  # untimed: kernel compilation / cache load
+    mi.render(scene, spp=spp_pass, seed=7).numpy()  # untimed, evaluated: kernel compilation / cache load
     t0 = time.perf_counter()
     for k in range(passes):
         img = mi.render(scene, spp=spp_pass, seed=1000 + k)

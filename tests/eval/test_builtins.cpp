@@ -436,7 +436,8 @@ TEST_CASE("every built-in is either evaluated or refused with its location", "[e
                  Fn::FilterWidth, Fn::SurfaceArea, Fn::CalculateNormal, Fn::Backfacing, Fn::Raytype, Fn::GetAttribute,
                  Fn::SmoothLinearstep})
         covered.insert(f);
-    // Refused: arrays and matrices have no value representation, texture3d no files.
+    // Refused: arrays have no value representation, a matrix is only transform()'s operand,
+    // texture3d has no files.
     for (Fn f : {Fn::MakeArray, Fn::MakeMatrix, Fn::Texture3d}) {
         Material m;
         m.source_path = "shader.osl";
