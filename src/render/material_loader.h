@@ -39,7 +39,13 @@ inline bool override_text(const nlohmann::json& v, Type t, std::string& out) {
 // (the shader is read once to learn the parameter types).
 inline std::unique_ptr<Material> load_material_with_frontend(const MaterialSpec& spec, SourceManager& sm,
                                                              Diagnostics& diag) {
-    if (!spec.expression.empty()) return load_expression(spec.expression, sm, diag);
+    if (!spec.expression.empty()) {
+        // The expression's own diagnostics are located in "<expr>"; say where in the
+        // scene file that expression is.
+        auto m = load_expression(spec.expression, sm, diag);
+        if (!m) diag.note(spec.loc, "in this object's closure expression");
+        return m;
+    }
     FrontendOptions opt;
     opt.include_dirs = default_include_dirs(spec.shader_path);
     if (spec.params.empty()) return load_shader_file(spec.shader_path, sm, diag, opt);

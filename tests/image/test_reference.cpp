@@ -79,8 +79,13 @@ TEST_CASE("reference cases: full films, agreement table", "[.full]") {
             std::printf("%-26s %-22s (%9.4f, %9.4f, %9.4f) (%9.4f, %9.4f, %9.4f) (%+6.2f, %+6.2f, %+6.2f) %s\n",
                         name.c_str(), r.name.c_str(), r.ours.x, r.ours.y, r.ours.z, r.ref.x, r.ref.y, r.ref.z, r.z.x,
                         r.z.y, r.z.z, r.pass ? "ok" : "FAIL");
-        std::printf("%-26s pixel chi2 %.3f over %zu pixels; %d spp in %.1f s (Mitsuba %d spp in %.1f s)\n\n",
-                    name.c_str(), a.pixel_chi2, a.chi2_pixels, spp, secs, ref.spp, ref.reference_seconds);
+        // Pure noise gives about 1 (1.03-1.07: Mitsuba's 32-64 passes) when Mitsuba's noise
+        // dominates a pixel's variance, up to (k-1)/(k-3) when ours does: our standard error
+        // comes from our k passes, so d / se is a t statistic with k-1 degrees of freedom.
+        std::printf("%-26s pixel chi2 %.3f over %zu pixels (pure noise: about 1 to %.2f); %d spp in %.1f s (Mitsuba %d "
+                    "spp in %.1f s)\n\n",
+                    name.c_str(), a.pixel_chi2, a.chi2_pixels, double(kFullPasses - 1) / double(kFullPasses - 3), spp,
+                    secs, ref.spp, ref.reference_seconds);
         std::fflush(stdout);
         all = all && a.pass;
     }

@@ -214,6 +214,9 @@ TEST_CASE("scene files: errors point at file:line:col", "[scene]") {
         {"{\n  \"camera\": {\"eye\": [0, 0, 4], \"look_at\": [0, 0, 0], \"fov_x\": 30},\n  \"environment\": {\"type\": \"sky\"}\n}",
          "unknown environment type", 3},
         {"{\n  \"camera\": {\"eye\": [0, 0, 4],\n  \"look_at\": [0, 0, 0] ", "invalid JSON", 3},
+        // An inline expression's error is located in "<expr>", with a note at the scene's string.
+        {"{\n  \"camera\": {\"eye\": [0, 0, 4], \"look_at\": [0, 0, 0], \"fov_x\": 30},\n  \"objects\": [\n    {\"sphere\": {\"center\": [0, 0, 0], \"radius\": 1}, \"material\": {\"expression\": \"0.5 * diffuse(N\"}}\n  ]\n}",
+         "expected ')'", 4},
     };
     for (const Bad& b : cases) {
         SourceManager sm;
