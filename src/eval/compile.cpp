@@ -681,6 +681,11 @@ private:
         }
         return u;
     }
+    // The instruction writing x when x is a temporary read exactly once, so that a fusion
+    // may absorb it into its one reader; -1 otherwise.
+    int64_t sole_use_producer(const UseCounts& u, uint32_t x) const {
+        return vregs_[x].kind == VKind::Temp && u.uses[x] == 1 ? u.producer[x] : -1;
+    }
     // Removes the instructions a fusion absorbed, keeping the order of the rest.
     void drop_dead(const std::vector<uint8_t>& dead) {
         std::vector<Instr> kept;
@@ -694,7 +699,7 @@ private:
     // addition commutes exactly, so Add(c, Mul(a, b)) fuses too. Registers are still
     // virtual and written once, so a use count decides.
     void fuse_mul_add() {
-        const auto [uses, producer] = count_uses();
+        const UseCounts u = count_uses();
         auto is_op = [](const Instr& in, Fn fn) { return in.op == uint16_t(fn) && in.nargs == 2; };
         std::vector<uint8_t> dead(code_.size(), 0);
         bool any = false;
@@ -702,14 +707,15 @@ private:
             if (!is_op(add, Fn::Add)) continue;
             for (int j = 0; j < 2; ++j) {
                 const uint32_t x = add.s[j];
-                if (vregs_[x].kind != VKind::Temp || uses[x] != 1 || producer[x] < 0) continue;
-                Instr& mul = code_[size_t(producer[x])];
-                if (!is_op(mul, Fn::Mul) || dead[size_t(producer[x])]) continue;
+                const int64_t p = sole_use_producer(u, x);
+                if (p < 0) continue;
+                Instr& mul = code_[size_t(p)];
+                if (!is_op(mul, Fn::Mul) || dead[size_t(p)]) continue;
                 const uint32_t c = add.s[1 - j];
                 add.op = uint16_t(Opc::MulAdd);
                 add.nargs = 3;
                 add.s[0] = mul.s[0], add.s[1] = mul.s[1], add.s[2] = c;
-                dead[size_t(producer[x])] = 1;
+                dead[size_t(p)] = 1;
                 any = true;
                 break;
             }
@@ -720,14 +726,15 @@ private:
     // MulAdd(a, b, Mul(c, e)) -> MulMulAdd(a, b, c, e) when the product has no other
     // use: a weighted sum of two values in one pass (the same roundings).
     void fuse_mul_mul_add() {
-        const auto [uses, producer] = count_uses();
+        const UseCounts u = count_uses();
         std::vector<uint8_t> dead(code_.size(), 0);
         bool any = false;
         for (Instr& ma : code_) {
             if (ma.op != uint16_t(Opc::MulAdd)) continue;
             const uint32_t x = ma.s[2];
-            if (vregs_[x].kind != VKind::Temp || uses[x] != 1 || producer[x] < 0) continue;
-            const size_t k = size_t(producer[x]);
+            const int64_t p = sole_use_producer(u, x);
+            if (p < 0) continue;
+            const size_t k = size_t(p);
             const Instr& mul = code_[k];
             if (dead[k] || mul.op != uint16_t(Fn::Mul) || mul.nargs != 2) continue;
             ma.op = uint16_t(Opc::MulMulAdd);
@@ -744,14 +751,15 @@ private:
     // register (the same operations in the same order). The fused instruction takes
     // the clamp's place, after everything both read.
     void fuse_clamp() {
-        const auto [uses, producer] = count_uses();
+        const UseCounts u = count_uses();
         std::vector<uint8_t> dead(code_.size(), 0);
         bool any = false;
         for (Instr& cl : code_) {
             if (cl.op != uint16_t(Fn::Clamp) || cl.nargs != 3) continue;
             const uint32_t x = cl.s[0];
-            if (vregs_[x].kind != VKind::Temp || uses[x] != 1 || producer[x] < 0) continue;
-            const size_t k = size_t(producer[x]);
+            const int64_t p = sole_use_producer(u, x);
+            if (p < 0) continue;
+            const size_t k = size_t(p);
             const Instr& sum = code_[k];
             const bool two = sum.op == uint16_t(Opc::MulMulAdd);
             if (dead[k] || (sum.op != uint16_t(Opc::MulAdd) && !two)) continue;
@@ -773,15 +781,16 @@ private:
     // multiply-add family checks its results as it computes them (no pass at all), so
     // its Store goes.
     void fuse_stores() {
-        const auto [uses, producer] = count_uses();
+        const UseCounts u = count_uses();
         std::vector<uint8_t> dead(code_.size(), 0);
         bool any = false;
         for (size_t k = 0; k < code_.size(); ++k) {
             Instr& st = code_[k];
             if (st.op != uint16_t(Opc::Store)) continue;
             const uint32_t x = st.s[0];
-            if (vregs_[x].kind != VKind::Temp || uses[x] != 1 || producer[x] < 0) continue;
-            Instr& prod = code_[size_t(producer[x])];
+            const int64_t p = sole_use_producer(u, x);
+            if (p < 0) continue;
+            Instr& prod = code_[size_t(p)];
             if (!(prod.op < kFnEnd || is_affine(prod.op)) || prod.aux != 0) continue;
             prod.aux = st.aux + 1;
             st.op = uint16_t(Opc::StoreInPlace);
