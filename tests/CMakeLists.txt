@@ -36,3 +36,5 @@ add_test(NAME cli_batch_texture_deps
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/batch_texture_deps.sh $<TARGET_FILE:closure-lod>)
 add_test(NAME cli_truncated_texture
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/truncated_texture.sh $<TARGET_FILE:closure-lod>)
+add_test(NAME cli_render_material_error
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/render_material_error.sh $<TARGET_FILE:closure-lod>)

@@ -102,10 +102,10 @@ enum class ResultRule : uint8_t { Widest, Float, Int, Vector, Color, Context };
     X(Blackbody, "blackbody", 1, 1, Color, false)        \
     X(Wavelength, "wavelength_color", 1, 1, Color, false)\
     /* patterns and lookups (varying; never folded) */   \
-    X(Noise, "noise", 1, 4, Context, false)              \
-    X(Snoise, "snoise", 1, 3, Context, false)            \
-    X(Pnoise, "pnoise", 2, 5, Context, false)            \
-    X(Psnoise, "psnoise", 2, 4, Context, false)          \
+    X(Noise, "noise", 1, 14, Context, false)             \
+    X(Snoise, "snoise", 1, 13, Context, false)           \
+    X(Pnoise, "pnoise", 2, 15, Context, false)           \
+    X(Psnoise, "psnoise", 2, 14, Context, false)         \
     X(Cellnoise, "cellnoise", 1, 2, Context, false)      \
     X(Hashnoise, "hashnoise", 1, 2, Context, false)      \
     X(Texture, "texture", 3, 40, Context, false)         \

@@ -38,6 +38,14 @@ int run_render(const RenderArgs& a) {
     std::unique_ptr<render::World> world;
     try {
         world = std::make_unique<render::World>(*scene, eval::CompileOptions{});
+    } catch (const render::MaterialError& e) {
+        // The error is located in the material's source (an inline expression is "<expr>");
+        // the note says which object of the scene file it belongs to.
+        std::fprintf(stderr, "%s\n", e.what());
+        diag.clear();  // the load diagnostics are printed already
+        diag.note(e.material_loc, "in the material of object '{}'", e.object_name);
+        diag.print(stderr);
+        return kExitBadInput;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "%s: error: %s\n", a.scene.c_str(), e.what());
         return kExitBadInput;

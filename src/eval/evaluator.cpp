@@ -350,7 +350,9 @@ struct DirectTexture {
 TextureCache::Planes direct_planes(const TextureOpDesc& td) {
     const TextureInfo& info = td.cache->info(td.id);
     const ColorTransform* cc = td.channels >= 3 ? td.color.get() : nullptr;
-    if (!info.found || info.channels > 4 || !TextureCache::direct_allowed(td.opt, td.has_derivs)) return {};
+    if (!info.found || info.channels > 4 || td.volume || td.lane != 0 ||
+        !TextureCache::direct_allowed(td.opt, td.has_derivs))
+        return {};
     if (cc && (info.channels < 3 || td.opt.firstchannel != 0)) return {};
     return td.cache->level0(td.id, cc);
 }
@@ -515,7 +517,8 @@ CL_AVX2_CLONES void run_batch(BatchContext& ctx, float** Rm, size_t n) {
                 const float* pt[4] = {R[ins.s[0]], R[ins.s[1]], R[ins.s[2]], R[ins.s[3]]};
                 const float* per[4] = {R[ins.s[4]], R[ins.s[5]], R[ins.s[6]], R[ins.s[7]]};
                 float* o[3] = {R[ins.d[0]], R[ins.d[1]], R[ins.d[2]]};
-                noise_batch(no.kind, no.dims, no.periodic, no.channels, n, pt, per, o);
+                if (no.kind == NoiseKind::Gabor) gabor_batch(no.gabor, no.dims, no.periodic, no.channels, n, pt, per, o);
+                else noise_batch(no.kind, no.dims, no.periodic, no.channels, n, pt, per, o);
                 break;
             }
             case Opc::Texture:
@@ -525,11 +528,20 @@ CL_AVX2_CLONES void run_batch(BatchContext& ctx, float** Rm, size_t n) {
                     texture_direct(td, ctx.direct[ins.aux], ins, n, Rm, ctx.temps, p.input_base(), memo))
                     break;
                 float* o[3] = {R[ins.d[0]], R[ins.d[1]], R[ins.d[2]]};
+                LaneOptions lane;
+                auto lane_reg = [&](LaneSlot s) { return td.lane & lane_bit(s) ? R[ins.s[s]] : nullptr; };
+                lane.sblur = lane_reg(kLaneSblur), lane.tblur = lane_reg(kLaneTblur);
+                lane.swidth = lane_reg(kLaneSwidth), lane.twidth = lane_reg(kLaneTwidth);
+                lane.rblur = lane_reg(kLaneRblur);
+                const LaneOptions* lp = td.lane ? &lane : nullptr;
                 bool ok;
-                if (static_cast<Opc>(ins.op) == Opc::Texture) {
+                if (static_cast<Opc>(ins.op) == Opc::Texture && td.volume) {
+                    const float* P[3] = {R[ins.s[0]], R[ins.s[1]], R[ins.s[2]]};
+                    ok = td.cache->lookup3d(td.id, td.opt, td.color.get(), n, P, td.channels, o, ctx.err, lp);
+                } else if (static_cast<Opc>(ins.op) == Opc::Texture) {
                     const float* dv[4] = {R[ins.s[4]], R[ins.s[5]], R[ins.s[6]], R[ins.s[7]]};
                     ok = td.cache->lookup(td.id, td.opt, td.color.get(), n, R[ins.s[0]], R[ins.s[1]],
-                                          td.has_derivs ? dv : nullptr, td.channels, o, ctx.err);
+                                          td.has_derivs ? dv : nullptr, td.channels, o, ctx.err, lp);
                 } else {
                     const float* dir[3] = {R[ins.s[0]], R[ins.s[1]], R[ins.s[2]]};
                     ok = td.cache->environment(td.id, td.opt, td.color.get(), n, dir, td.channels, o, ctx.err);

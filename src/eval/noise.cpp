@@ -6,6 +6,8 @@
 #include "eval/noise.h"
 
 #include "eval/clones.h"
+#include "eval/gabor.h"
+#include "eval/noise_hash.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,52 +16,7 @@
 namespace cl::eval {
 
 namespace {
-
-// ---- hashing ----------------------------------------------------------------
-// Bob Jenkins' lookup3 mix and final (public domain), the hash family of OSL's
-// cellnoise and hashnoise. The seed (triple channel) is folded into the initial
-// state so that up to three keys need only the final mix.
-inline uint32_t rotl(uint32_t x, int k) { return (x << k) | (x >> (32 - k)); }
-
-inline void bjmix(uint32_t& a, uint32_t& b, uint32_t& c) {
-    a -= c, a ^= rotl(c, 4), c += b;
-    b -= a, b ^= rotl(a, 6), a += c;
-    c -= b, c ^= rotl(b, 8), b += a;
-    a -= c, a ^= rotl(c, 16), c += b;
-    b -= a, b ^= rotl(a, 19), a += c;
-    c -= b, c ^= rotl(b, 4), b += a;
-}
-
-inline uint32_t bjfinal(uint32_t a, uint32_t b, uint32_t c) {
-    c ^= b, c -= rotl(b, 14);
-    a ^= c, a -= rotl(c, 11);
-    b ^= a, b -= rotl(a, 25);
-    c ^= b, c -= rotl(b, 16);
-    a ^= c, a -= rotl(c, 4);
-    b ^= a, b -= rotl(a, 14);
-    c ^= b, c -= rotl(b, 24);
-    return c;
-}
-
-inline uint32_t init(int nkeys, uint32_t seed) { return 0xdeadbeefu + (uint32_t(nkeys) << 2) + 13u + seed * 0x9e3779b9u; }
-
-inline uint32_t hash1(uint32_t x, uint32_t seed) { uint32_t s = init(1, seed); return bjfinal(s + x, s, s); }
-inline uint32_t hash2(uint32_t x, uint32_t y, uint32_t seed) {
-    uint32_t s = init(2, seed);
-    return bjfinal(s + x, s + y, s);
-}
-inline uint32_t hash3(uint32_t x, uint32_t y, uint32_t z, uint32_t seed) {
-    uint32_t s = init(3, seed);
-    return bjfinal(s + x, s + y, s + z);
-}
-inline uint32_t hash4(uint32_t x, uint32_t y, uint32_t z, uint32_t w, uint32_t seed) {
-    uint32_t a = init(4, seed), b = a, c = a;
-    a += x, b += y, c += z;
-    bjmix(a, b, c);
-    return bjfinal(a + w, b, c);
-}
-
-inline float bits_to_01(uint32_t h) { return float(h >> 8) * (1.0f / 16777216.0f); }  // [0, 1)
+using namespace nh;
 
 inline uint32_t fbits(float f) {
     uint32_t u;
@@ -300,6 +257,35 @@ float simplex(int dims, const float* p, uint32_t s) {
     }
 }
 
+// Periodic simplex noise. The simplex lattice is skewed, so no lattice translation
+// is an axis-aligned period: instead each periodic axis blends the noise at y and at
+// y - period (y = x wrapped into [0, period)), weighted cos / sin of (pi/2) fade(y /
+// period). The weights' squares sum to 1, so the variance of the blend of two
+// independent values is kept, and their slopes vanish at both ends, so the result
+// is as smooth across the wrap as inside it. 2^dims evaluations.
+float psimplex(int dims, const float* p, const float* per, uint32_t s) {
+    float y[4], w0[4], w1[4], pd[4];
+    for (int d = 0; d < dims; ++d) {
+        pd[d] = float(iperiod(per[d]));
+        const float q = std::isfinite(p[d]) ? p[d] : 0.0f;
+        y[d] = q - pd[d] * std::floor(q / pd[d]);
+        if (!(y[d] < pd[d])) y[d] = 0.0f;  // rounding at the top end of the period
+        const float t = 0.5f * 3.14159265f * fade(y[d] / pd[d]);
+        w0[d] = std::cos(t), w1[d] = std::sin(t);
+    }
+    float sum = 0.0f;
+    for (int corner = 0; corner < (1 << dims); ++corner) {
+        float q[4], w = 1.0f;
+        for (int d = 0; d < dims; ++d) {
+            const bool shifted = (corner >> d) & 1;
+            q[d] = shifted ? y[d] - pd[d] : y[d];
+            w *= shifted ? w1[d] : w0[d];
+        }
+        if (w != 0.0f) sum += w * simplex(dims, q, s);
+    }
+    return std::clamp(sum, -1.0f, 1.0f);
+}
+
 float cell(int dims, const float* p, const float* per, bool periodic, uint32_t s) {
     int c[4] = {0, 0, 0, 0};
     for (int d = 0; d < dims; ++d) {
@@ -337,9 +323,20 @@ void cell_lanes(size_t n, const float* const p[4], uint32_t seed, float* __restr
     }
 }
 
-float hashf(int dims, const float* p, uint32_t s) {
+// Periodic hash noise (OSL's phashnoise) hashes p wrapped into [0, period): equal
+// for p and p + period whenever the wrapped floats are equal (exactly representable
+// points, as for any hash of float bits).
+float hashf(int dims, const float* p, const float* per, bool periodic, uint32_t s) {
     uint32_t b[4] = {0, 0, 0, 0};
-    for (int d = 0; d < dims; ++d) b[d] = fbits(p[d] == 0.0f ? 0.0f : p[d]);  // -0 hashes like +0
+    for (int d = 0; d < dims; ++d) {
+        float q = p[d];
+        if (periodic && per) {
+            const float pd = float(iperiod(per[d]));
+            q = q - pd * std::floor(q / pd);
+            if (!(q < pd)) q = 0.0f;
+        }
+        b[d] = fbits(q == 0.0f ? 0.0f : q);  // -0 hashes like +0
+    }
     // A different stream from cell(): hash the bits under a shifted seed.
     uint32_t seed = s + 0x51ed27u;
     uint32_t h = dims == 1 ? hash1(b[0], seed)
@@ -358,6 +355,7 @@ std::optional<NoiseKind> noise_kind_from_name(std::string_view n) {
     if (n == "usimplex") return NoiseKind::USimplex;
     if (n == "cell" || n == "cellnoise") return NoiseKind::Cell;
     if (n == "hash" || n == "hashnoise") return NoiseKind::Hash;
+    if (n == "gabor") return NoiseKind::Gabor;
     return std::nullopt;
 }
 
@@ -369,23 +367,23 @@ std::string_view noise_kind_name(NoiseKind k) {
         case NoiseKind::USimplex: return "usimplex";
         case NoiseKind::Cell: return "cell";
         case NoiseKind::Hash: return "hash";
+        case NoiseKind::Gabor: return "gabor";
     }
     return "?";
 }
 
-bool noise_supports_period(NoiseKind k) {
-    return k == NoiseKind::Perlin || k == NoiseKind::UPerlin || k == NoiseKind::Cell;
-}
 
 float noise1(NoiseKind k, int dims, const float* p, const float* period, bool periodic, uint32_t seed) {
     dims = std::clamp(dims, 1, 4);
     switch (k) {
         case NoiseKind::Perlin: return perlin(dims, p, period, periodic, seed);
         case NoiseKind::UPerlin: return 0.5f * (perlin(dims, p, period, periodic, seed) + 1.0f);
-        case NoiseKind::Simplex: return simplex(dims, p, seed);
-        case NoiseKind::USimplex: return 0.5f * (simplex(dims, p, seed) + 1.0f);
+        case NoiseKind::Simplex: return periodic ? psimplex(dims, p, period, seed) : simplex(dims, p, seed);
+        case NoiseKind::USimplex:
+            return 0.5f * ((periodic ? psimplex(dims, p, period, seed) : simplex(dims, p, seed)) + 1.0f);
         case NoiseKind::Cell: return cell(dims, p, period, periodic, seed);
-        case NoiseKind::Hash: return hashf(dims, p, seed);
+        case NoiseKind::Hash: return hashf(dims, p, period, periodic, seed);
+        case NoiseKind::Gabor: return gabor1(GaborOptions{}, std::min(dims, 3), p, period, periodic, seed);
     }
     return 0.0f;
 }
@@ -396,6 +394,10 @@ CL_AVX2_CLONES void noise_batch(
     NoiseKind k, int dims, bool periodic, int channels, size_t n, const float* const p[4], const float* const period[4],
     float* const out[3]) {
     dims = std::clamp(dims, 1, 4);
+    if (k == NoiseKind::Gabor) {
+        gabor_batch(GaborOptions{}, dims, periodic, channels, n, p, period, out);
+        return;
+    }
     if (k == NoiseKind::Cell && !periodic && dims <= 3) {
         for (int c = 0; c < channels; ++c) {
             const uint32_t seed = static_cast<uint32_t>(c);

@@ -9,6 +9,7 @@
 
 #include "eval/evaluator.h"
 #include "eval/color.h"
+#include "eval/gabor.h"
 #include "eval/noise.h"
 #include "eval/texture.h"
 
@@ -31,7 +32,7 @@ enum class Opc : uint16_t {
     Transformc,  // colour-space conversion, aux = index into color_ops
     Backfacing,  // d = dot(I, Ng) > 0
     Noise,       // aux = index into noise_ops
-    Texture,     // aux = index into texture_ops
+    Texture,     // aux = index into texture_ops (texture() and texture3d())
     Environment, // aux = index into texture_ops
     Store,       // out[aux] channel imm = a, with NaN/Inf scrub
     MulAdd,      // d = a * b + c: a Mul whose only use is an Add, fused (same rounding)
@@ -84,6 +85,7 @@ struct NoiseOp {
     int dims;          // 1..4 input dimensions
     bool periodic;
     int channels;      // 1 or 3 outputs
+    GaborOptions gabor;  // kind Gabor: the call's constant options
 };
 
 struct TextureOpDesc {
@@ -93,7 +95,15 @@ struct TextureOpDesc {
     TextureOptions opt;
     int channels;      // result channels (1 or 3)
     bool has_derivs;   // s[4..7] hold dsdx, dtdx, dsdy, dtdy
+    bool volume = false;  // texture3d(): s[0..2] hold P
+    // Options that vary per point: bit kLane* set when its register holds the values.
+    uint8_t lane = 0;
 };
+// The source slot of each per-point texture option (free slots of a Texture op).
+enum LaneSlot : uint32_t { kLaneSblur = 8, kLaneTblur = 9, kLaneSwidth = 10, kLaneTwidth = 11, kLaneRblur = 3 };
+inline uint8_t lane_bit(LaneSlot s) {
+    return uint8_t(1u << (s == kLaneRblur ? 4 : s - kLaneSblur));
+}
 
 struct ColorOp {
     int from, to;  // ColorModel values (see compile.cpp)

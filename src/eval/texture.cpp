@@ -87,10 +87,22 @@ OIIO::TextureOpt make_opt(const TextureOptions& o) {
     t.interpmode = to_oiio(o.interp);
     t.sblur = o.sblur, t.tblur = o.tblur;
     t.swidth = o.swidth, t.twidth = o.twidth;
+    t.rwrap = to_oiio(o.rwrap);
+    t.rblur = o.rblur, t.rwidth = o.rwidth;
     t.fill = o.fill;
     t.firstchannel = o.firstchannel;
     t.missingcolor = o.has_missing ? o.missing : nullptr;
     return t;
+}
+
+// The per-point options of lane i over the call's constant ones.
+void apply_lane(const LaneOptions& l, size_t i, OIIO::TextureOpt& t) {
+    if (l.sblur) t.sblur = l.sblur[i];
+    if (l.tblur) t.tblur = l.tblur[i];
+    if (l.rblur) t.rblur = l.rblur[i];
+    if (l.swidth) t.swidth = l.swidth[i];
+    if (l.twidth) t.twidth = l.twidth[i];
+    if (l.rwidth) t.rwidth = l.rwidth[i];
 }
 
 }  // namespace
@@ -235,6 +247,7 @@ int TextureCache::open(const std::string& path) {
             const OIIO::ImageSpec& spec = in->spec();
             e.info.found = true;
             e.info.width = spec.width, e.info.height = spec.height, e.info.channels = spec.nchannels;
+            e.info.depth = std::max(1, spec.depth);
             e.info.full_window = spec.x == 0 && spec.y == 0 && spec.full_x == 0 && spec.full_y == 0 &&
                                  spec.full_width == spec.width && spec.full_height == spec.height && spec.depth == 1;
             e.info.colorspace = spec.get_string_attribute("oiio:ColorSpace");
@@ -311,7 +324,7 @@ std::string TextureCache::lookup_error(const std::string& path, const char* what
 
 bool TextureCache::lookup(int id, const TextureOptions& o, const ColorTransform* cc, size_t n, const float* s,
                           const float* t, const float* const* derivs, int nch, float* const* out,
-                          std::string& error) {
+                          std::string& error, const LaneOptions* lane) {
     Impl::Entry& e = impl_->entries[size_t(id)];
     if (!e.info.found) {
         for (int c = 0; c < nch; ++c)
@@ -323,10 +336,39 @@ bool TextureCache::lookup(int id, const TextureOptions& o, const ColorTransform*
     float r[4] = {0, 0, 0, 0};
     const int nq = std::min(nch, 4);
     for (size_t i = 0; i < n; ++i) {
+        if (lane) apply_lane(*lane, i, opt);
         float dsdx = 0, dtdx = 0, dsdy = 0, dtdy = 0;
         if (derivs) dsdx = derivs[0][i], dtdx = derivs[1][i], dsdy = derivs[2][i], dtdy = derivs[3][i];
         if (!impl_->ts->texture(e.handle, thread, opt, s[i], t[i], dsdx, dtdx, dsdy, dtdy, nq, r)) {
             error = lookup_error(e.info.path, "texture");
+            return false;
+        }
+        if (cc && nq >= 3) cc->apply(r, 1, 4);
+        for (int c = 0; c < nq; ++c) out[c][i] = r[c];
+    }
+    impl_->filtered += n;
+    return true;
+}
+
+bool TextureCache::lookup3d(int id, const TextureOptions& o, const ColorTransform* cc, size_t n,
+                            const float* const P[3], int nch, float* const* out, std::string& error,
+                            const LaneOptions* lane) {
+    Impl::Entry& e = impl_->entries[size_t(id)];
+    if (!e.info.found) {
+        for (int c = 0; c < nch; ++c)
+            for (size_t i = 0; i < n; ++i) out[c][i] = o.missing[std::min(c, 3)];
+        return true;
+    }
+    OIIO::TextureOpt opt = make_opt(o);
+    OIIO::TextureSystem::Perthread* thread = impl_->ts->get_perthread_info();
+    float r[4] = {0, 0, 0, 0};
+    const int nq = std::min(nch, 4);
+    const Imath::V3f zero(0, 0, 0);
+    for (size_t i = 0; i < n; ++i) {
+        if (lane) apply_lane(*lane, i, opt);
+        const Imath::V3f p(P[0][i], P[1][i], P[2][i]);
+        if (!impl_->ts->texture3d(e.handle, thread, opt, p, zero, zero, zero, nq, r)) {
+            error = lookup_error(e.info.path, "texture3d");
             return false;
         }
         if (cc && nq >= 3) cc->apply(r, 1, 4);

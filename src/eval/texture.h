@@ -44,16 +44,27 @@ class ColorTransform;
 enum class Wrap : uint8_t { Default, Black, Clamp, Periodic, Mirror };
 enum class Interp : uint8_t { Closest, Linear, Cubic, SmartCubic };
 
-// The constant options of one texture() call.
+// The constant options of one texture() call (r: the third axis of texture3d()).
 struct TextureOptions {
-    Wrap swrap = Wrap::Default, twrap = Wrap::Default;
+    Wrap swrap = Wrap::Default, twrap = Wrap::Default, rwrap = Wrap::Default;
     Interp interp = Interp::Linear;
-    float sblur = 0, tblur = 0, swidth = 1, twidth = 1;
+    float sblur = 0, tblur = 0, swidth = 1, twidth = 1, rblur = 0, rwidth = 1;
     float fill = 0;
     int firstchannel = 0;
     bool has_missing = false;
     float missing[4] = {0, 0, 0, 1};  // missingcolor (rgb), missingalpha
     std::string colorspace;            // overrides the file's declared space when set
+};
+
+// Options that vary per point: n values each, or null for the constant of
+// TextureOptions. OIIO takes its options per lookup, so these cost nothing extra.
+struct LaneOptions {
+    const float* sblur = nullptr;
+    const float* tblur = nullptr;
+    const float* rblur = nullptr;
+    const float* swidth = nullptr;
+    const float* twidth = nullptr;
+    const float* rwidth = nullptr;
 };
 
 bool wrap_from_name(const std::string& name, Wrap& w);      // "black", "clamp", "periodic", "mirror", "default"
@@ -63,7 +74,7 @@ bool interp_from_name(const std::string& name, Interp& i);  // "closest", "linea
 struct TextureInfo {
     std::string path;        // resolved path
     bool found = false;
-    int width = 0, height = 0, channels = 0, levels = 0;
+    int width = 0, height = 0, depth = 1, channels = 0, levels = 0;
     bool full_window = true;  // data window == display window, origin 0 (needed by the direct path)
     std::string colorspace;  // declared ("oiio:ColorSpace"), may be empty
 };
@@ -97,8 +108,14 @@ public:
 
     // n filtered lookups through OIIO; out[c] for c < nch. derivs: null, or dsdx,
     // dtdx, dsdy, dtdy arrays. Returns false with `error` set when OIIO fails.
+    // lane: options that vary per point, or null.
     bool lookup(int id, const TextureOptions& opt, const ColorTransform* cc, size_t n, const float* s,
-                const float* t, const float* const* derivs, int nch, float* const* out, std::string& error);
+                const float* t, const float* const* derivs, int nch, float* const* out, std::string& error,
+                const LaneOptions* lane = nullptr);
+    // n volume lookups at points P (OIIO's texture3d: volume files such as OpenVDB
+    // or a TIFF with depth; a 2-D file is its own single slice), point-sampled.
+    bool lookup3d(int id, const TextureOptions& opt, const ColorTransform* cc, size_t n, const float* const P[3],
+                  int nch, float* const* out, std::string& error, const LaneOptions* lane = nullptr);
     // n lookups by direction R (lat-long environment maps).
     bool environment(int id, const TextureOptions& opt, const ColorTransform* cc, size_t n, const float* const R[3],
                      int nch, float* const* out, std::string& error);

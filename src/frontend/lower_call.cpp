@@ -188,6 +188,13 @@ Value Lowerer::call(const ast::Expr& e, const LType* hint) {
         args.push_back(expr(*k));
         if (args.back().poison) throw LowerError{};
     }
+    // arraylength(a): arrays are unrolled, so their length is a constant.
+    if (name == "arraylength" && prog.functions.find(name) == prog.functions.end()) {
+        if (args.size() != 1 || !args[0].type.is_array())
+            fail(e.loc, "arraylength() takes one array argument{}",
+                 args.size() == 1 ? ", got a " + type_str(args[0].type) : "");
+        return Value::of(scalar_type(Type::Int), m.const_int(static_cast<int>(args[0].elems.size()), e.loc));
+    }
     if (auto s = prog.struct_ids.find(name); s != prog.struct_ids.end())
         return construct(LType{Type::Void, s->second, -1}, args, e.loc, &e);
 

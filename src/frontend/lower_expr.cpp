@@ -280,6 +280,22 @@ void Lowerer::assign(const ast::Expr& lhs, const Value& rhs, SourceLoc loc) {
     *r.v = coerce(rhs, r.v->type, loc, "an assignment");
 }
 
+// a[i] with an index known only per point: select(i <= k, a[k], ...) from the top
+// element down, so an index below 0 reads a[0] and one past the end the last element
+// (OSL clamps an out-of-range index the same way, after reporting it).
+Value Lowerer::varying_element(const Value& array, TermId index, const ast::Expr& e) {
+    const Value& last = array.elems.back();
+    for (const Value& el : array.elems)
+        if (!el.type.is_term() || !is_numeric(el.type.base) || !(el.type == last.type))
+            fail(e.kids[1]->loc, "a varying index needs an array of numbers, not {}", type_str(array.type));
+    const Type t = last.type.base;
+    TermId r = last.term;
+    for (int k = static_cast<int>(array.elems.size()) - 2; k >= 0; --k)
+        r = m.call(Fn::Select, t,
+                   {m.apply(Fn::Le, {index, m.const_int(k, e.loc)}, e.loc), array.elems[size_t(k)].term, r}, e.loc);
+    return Value::of(last.type, r);
+}
+
 Value Lowerer::expr(const ast::Expr& e, const LType* hint) {
     using K = ast::ExprKind;
     switch (e.kind) {
@@ -369,6 +385,7 @@ Value Lowerer::expr(const ast::Expr& e, const LType* hint) {
                                    e.loc);
                     return Value::of(scalar_type(Type::Float), r);
                 }
+                if (base.type.is_array() && !base.elems.empty()) return varying_element(base, iv.term, e);
                 fail(e.kids[1]->loc, "array index must be a constant (arrays are unrolled; varying indices are not supported)");
             }
             if (base.type.is_array()) {

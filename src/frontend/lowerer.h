@@ -147,6 +147,8 @@ public:
                     std::vector<Value>& args, const std::vector<ast::ExprPtr>* arg_exprs, bool* matched);
     Value call_builtin(const ast::Expr& e, std::vector<Value>& args, const LType* hint);
     Value construct(const LType& t, std::vector<Value>& args, SourceLoc loc, const ast::Expr* ctor);
+    // a[i] with a varying i (lower_expr.cpp): a select chain over the elements.
+    Value varying_element(const Value& array, TermId index, const ast::Expr& e);
     // Returns true and sets out when `name` is a closure (catalog, declared, renderer).
     bool try_closure_call(const ast::Expr& e, std::vector<Value>& args, Value& out);
     bool emits_nothing(const ClosureDecl& decl, const std::vector<TermId>& args) const;

@@ -1,5 +1,6 @@
 #include "render/agreement.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -95,12 +96,23 @@ CaseAgreement compare_to_reference(const ReferenceCase& c, const std::vector<Ima
         out.pass = out.pass && a.pass;
         out.regions.push_back(a);
     }
-    // Per-pixel chi2 over the pixels where every pass was rendered (non-zero somewhere).
+    // Per-pixel chi2 over the compared regions' pixels (the whole film when all are), so
+    // that the pixels a crop render left at 0 are not counted against the reference.
+    std::vector<char> in_regions;
+    if (!only.empty()) {
+        in_regions.assign(size_t(c.width) * size_t(c.height), 0);
+        for (const ReferenceRegion& r : c.regions) {
+            if (std::find(only.begin(), only.end(), r.name) == only.end()) continue;
+            for (int y = std::max(r.y0, 0); y < std::min(r.y1, c.height); ++y)
+                for (int x = std::max(r.x0, 0); x < std::min(r.x1, c.width); ++x) in_regions[size_t(y) * c.width + x] = 1;
+        }
+    }
     size_t k = passes.size();
     double sum = 0;
     size_t count = 0;
     for (int y = 0; y < c.height; ++y)
         for (int x = 0; x < c.width; ++x) {
+            if (!in_regions.empty() && !in_regions[size_t(y) * c.width + x]) continue;
             for (int ch = 0; ch < 3; ++ch) {
                 double mu = 0, m2 = 0;
                 for (size_t p = 0; p < k; ++p) mu += passes[p].at(x, y)[ch];

@@ -47,8 +47,8 @@ struct CaseAgreement {
 void region_stats(const std::vector<ImageRgb>& passes, int x0, int y0, int x1, int y1, Rgb* mean, Rgb* se);
 
 // A region passes when, per channel, |ours - ref| <= max(rel_tol |ref|, z_tol sigma)
-// with sigma = sqrt(se_ours^2 + se_ref^2). Regions outside [rx0,rx1) x [ry0,ry1) (the
-// rendered crop; rx1 == 0: all) are skipped, and so is chi2 outside it.
+// with sigma = sqrt(se_ours^2 + se_ref^2). With `only_regions`, only those regions are
+// compared, and the pixel chi2 covers only their pixels (crop renders leave the rest 0).
 CaseAgreement compare_to_reference(const ReferenceCase& c, const std::vector<ImageRgb>& passes, double rel_tol,
                                    double z_tol, const std::vector<std::string>& only_regions = {});
 

@@ -62,8 +62,9 @@ void Bsdf::prepare(Vec3 wi) {
         return;
     }
     float inv = 1.0f / total_select_;
+    const bool denormal_total = !std::isfinite(inv);  // 1/total overflows: divide instead
     for (size_t i = 0; i < count_; ++i) {
-        entries_[i].select *= inv;
+        entries_[i].select = denormal_total ? entries_[i].select / total_select_ : entries_[i].select * inv;
         if (!entries_[i].delta) smooth_prob_ += entries_[i].select;
     }
 }

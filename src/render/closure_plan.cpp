@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "render/hair_closures.h"
 #include "render/plan_textures.h"
 
 namespace cl::render {
@@ -27,7 +28,7 @@ enum class Model : uint8_t {
     Diffuse, OrenNayar, Translucent, Phong, Ward, OslMicrofacet, Reflection, Refraction, Transparent,
     Emission, UniformEdf, Subsurface, MxOrenNayar, Burley, Dielectric, Conductor, Schlick,
     TranslucentBsdf, SubsurfaceBssrdf, Sheen, SheenOsl, Velvet, MultiGGXAniso, MultiGGXGlass, F82Tint,
-    Ignored
+    Hair, Ignored
 };
 
 const std::unordered_map<std::string, Model>& model_table() {
@@ -58,6 +59,11 @@ const std::unordered_map<std::string, Model>& model_table() {
         {"microfacet_multi_ggx_aniso", Model::MultiGGXAniso},
         {"microfacet_multi_ggx_glass", Model::MultiGGXGlass},
         {"microfacet_f82_tint", Model::F82Tint},
+        {"chiang_hair_bsdf", Model::Hair},
+        {"hair_chiang", Model::Hair},
+        {"hair_huang", Model::Hair},
+        {"hair_reflection", Model::Hair},
+        {"hair_transmission", Model::Hair},
     };
     return t;
 }
@@ -65,6 +71,7 @@ const std::unordered_map<std::string, Model>& model_table() {
 struct ClosureItem {
     Model model = Model::Ignored;
     MicrofacetKind dist = MicrofacetKind::GGX;
+    HairClosure hair = HairClosure::CyclesChiang;  // which one, for Model::Hair
     uint32_t args_begin = 0, nargs = 0;
 };
 
@@ -146,6 +153,11 @@ struct ClosurePlan::Impl {
             return ci;
         }
         ci.model = it->second;
+        if (ci.model == Model::Hair) {
+            ci.hair = *hair_closure_named(decl.name);
+            const char* note = hair_closure_note(ci.hair);
+            if (note && std::find(notes.begin(), notes.end(), note) == notes.end()) notes.push_back(note);
+        }
         auto kids = m->kids(t);
         ci.args_begin = uint32_t(args.size());
         ci.nargs = uint32_t(kids.size());
@@ -393,6 +405,15 @@ struct ClosurePlan::Impl {
                       w);
                 break;
             }
+            case Model::Hair: {
+                HairArgs a;
+                a.count = std::min(ci.nargs, HairArgs::kMax);
+                for (uint32_t i = 0; i < a.count; ++i) a.arg[i] = getv(ci, i, x);
+                a.N = normal_arg(ci, 0, x);
+                a.dPdu = x.sp->dPdu;
+                b.add(hair_lobe(ci.hair, a), w);
+                break;
+            }
             case Model::Ignored: break;
         }
     }
@@ -421,6 +442,7 @@ struct ClosurePlan::Impl {
     // and emission both times with exactly shading_frame(N).
     bool capture_flat(const Item& it, FlatItem& out) const {
         const ClosureItem& ci = it.c;
+        if (ci.model == Model::Hair) return false;  // the fibre frame follows dPdu
         for (uint32_t i = 0; i < ci.nargs; ++i)
             if (args[ci.args_begin + i].kind == ValueRef::Root || args[ci.args_begin + i].kind == ValueRef::ShadingNg)
                 return false;

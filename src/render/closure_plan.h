@@ -12,7 +12,8 @@
 //              inside a layer top, dielectric_bsdf and generalized_schlick_bsdf keep
 //              their reflection only (their transmission is the base, MaterialX);
 //   emission() / uniform_edf -> the hit's emitted radiance.
-// Closures the tracer does not model (volumes, holdout, debug, hair, ...) contribute
+// Hair closures become fibre lobes (hair_closures.h).
+// Closures the tracer does not model (volumes, holdout, debug, ...) contribute
 // nothing and are listed in notes().
 #include <memory>
 #include <string>

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "render/fast_angles.h"
 #include "render/sampling.h"
 
 namespace cl::render {
@@ -49,16 +50,23 @@ Environment Environment::latlong(ImageRgb map, float scale) {
     }
     e.rows_.resize(size_t(h - 1));
     build_alias_table(row_sums.data(), row_sums.size(), e.rows_.data());
+    const size_t nx = size_t(w), ny = size_t(h - 1);
+    e.densities_.resize(nx * ny);
+    for (size_t j = 0; j < ny; ++j)
+        for (size_t i = 0; i < nx; ++i)
+            e.densities_[j * nx + i] = e.rows_[j].prob * e.cells_[j * nx + i].entry.prob * float(nx * ny);
     return e;
 }
 
 Rgb Environment::lookup(float u, float v) const {
     const int w = width_, h = height_;
     float xc = u * w - 0.5f, yc = v * (h - 1);
-    float fi = std::floor(xc);
-    int i0 = int(fi);
-    float fx = xc - fi;
-    int j0 = std::min(int(std::floor(yc)), h - 2);
+    // floor by truncation (xc >= -0.5 and yc >= 0 here): exact, and without SSE4.1's
+    // roundss it is a few instructions shorter than std::floor.
+    int i0 = int(xc);
+    if (xc < float(i0)) --i0;
+    float fx = xc - float(i0);
+    int j0 = std::min(int(yc), h - 2);
     float fy = yc - float(j0);
     // u in [0, 1] puts i0 in [-1, w - 1]: the modulo only off that range.
     int i0w = i0 == -1 ? w - 1 : (i0 >= 0 && i0 < w ? i0 : ((i0 % w) + w) % w);
@@ -73,15 +81,15 @@ float Environment::density(float x, float y) const {
     const size_t nx = size_t(width_), ny = size_t(height_ - 1);
     size_t i = std::min(size_t(std::max(0.0f, x) * float(nx)), nx - 1);
     size_t j = std::min(size_t(std::max(0.0f, y) * float(ny)), ny - 1);
-    return rows_[j].prob * cells_[j * nx + i].entry.prob * float(nx * ny);
+    return densities_[j * nx + i];
 }
 
 Rgb Environment::eval(Vec3 d) const {
     if (kind_ == Kind::None) return Rgb(0.0f);
     if (kind_ == Kind::Constant) return constant_;
-    float u = std::atan2(d.x, -d.z) * (1.0f / kTwoPi);
+    float u = fast_atan2(d.x, -d.z) * (1.0f / kTwoPi);
     u -= std::floor(u);
-    float v = std::acos(std::min(1.0f, std::max(-1.0f, d.y))) * kInvPi;
+    float v = fast_acos(std::min(1.0f, std::max(-1.0f, d.y))) * kInvPi;
     return lookup(u, v);
 }
 
@@ -93,9 +101,9 @@ Rgb Environment::eval(Vec3 d, float* pdf) const {
         return constant_;
     }
     // The same expressions as eval(d) and pdf(d), each computed once.
-    float ua = std::atan2(d.x, -d.z) * (1.0f / kTwoPi);
+    float ua = fast_atan2(d.x, -d.z) * (1.0f / kTwoPi);
     float cy = std::min(1.0f, std::max(-1.0f, d.y));
-    float v = std::acos(cy) * kInvPi;
+    float v = fast_acos(cy) * kInvPi;
     float x = ua - 0.5f / float(width_);
     x -= std::floor(x);
     float st = safe_sqrt(1.0f - cy * cy);
@@ -136,11 +144,11 @@ Rgb Environment::sample(float u1, float u2, Vec3* d, float* pdf) const {
 float Environment::pdf(Vec3 d) const {
     if (kind_ == Kind::None) return 0.0f;
     if (kind_ == Kind::Constant) return 0.25f * kInvPi;
-    float u = std::atan2(d.x, -d.z) * (1.0f / kTwoPi);
+    float u = fast_atan2(d.x, -d.z) * (1.0f / kTwoPi);
     float x = u - 0.5f / float(width_);
     x -= std::floor(x);
     float cy = std::min(1.0f, std::max(-1.0f, d.y));
-    float y = std::acos(cy) * kInvPi;
+    float y = fast_acos(cy) * kInvPi;
     float st = safe_sqrt(1.0f - cy * cy);
     if (!(st > 1e-7f)) return 0.0f;
     return density(x, y) / (2.0f * kPi * kPi * st);

@@ -47,6 +47,9 @@ private:
     float scale_ = 1;
     std::vector<Cell> cells_;
     std::vector<AliasEntry> rows_;  // the marginal over the cell rows
+    // density() of every cell, precomputed: an escaping path's MIS weight reads one
+    // float from this table (in cache) instead of a row entry and a line of cells_.
+    std::vector<float> densities_;
 };
 
 }  // namespace cl::render

@@ -11,6 +11,7 @@
 #include <variant>
 
 #include "render/fresnel.h"
+#include "render/lobe_hair.h"
 #include "render/math.h"
 #include "render/microfacet.h"
 #include "render/sampling.h"
@@ -164,7 +165,8 @@ struct TransparentLobe {
 };
 
 using LobeModel = std::variant<DiffuseLobe, TranslucentLobe, OrenNayarLobe, BurleyLobe, SheenLobe,
-                               PhongLobe, WardLobe, MicrofacetLobe, SpecularLobe, TransparentLobe>;
+                               PhongLobe, WardLobe, MicrofacetLobe, SpecularLobe, TransparentLobe,
+                               ChiangHairLobe, CyclesHairLobe>;
 
 // A lobe placed in the world: model plus its shading frame. World-space operations.
 struct Lobe {

@@ -65,68 +65,11 @@ float MicrofacetLobe::reflect_prob(Rgb F) const {
     return r / (r + t);
 }
 
-Rgb MicrofacetLobe::eval(Vec3 wi, Vec3 wo) const {
-    float eta = fresnel.refraction_eta();
-    if (wi.z < 0) {
-        if (!transmit) return Rgb(0.0f);
-        wi = flip_z(wi);
-        wo = flip_z(wo);
-        eta = 1.0f / eta;
-    }
-    if (wi.z <= 0 || wo.z == 0) return Rgb(0.0f);
-    if (wo.z > 0) {
-        if (!reflect) return Rgb(0.0f);
-        Vec3 h = normalize(wi + wo);
-        Rgb F = fresnel.eval(dot(wi, h), eta);
-        float v = mf.D(h) * mf.G(wi, wo, h) / (4.0f * wi.z);
-        return std::isfinite(v) ? refl_tint * F * v : Rgb(0.0f);
-    }
-    if (!transmit || eta == 1.0f) return Rgb(0.0f);
-    Vec3 h = normalize(wi + wo * eta);
-    if (h.z < 0) h = -h;
-    float wih = dot(wi, h), woh = dot(wo, h);
-    if (wih * woh >= 0) return Rgb(0.0f);
-    Rgb F = fresnel.eval(wih, eta);
-    float denom = wih + eta * woh;
-    // Radiance form: Walter's eta^2 numerator cancelled by the 1/eta^2 radiance scaling.
-    float v = mf.D(h) * mf.G(wi, wo, h) * std::fabs(wih * woh) / (wi.z * denom * denom);
-    if (!std::isfinite(v)) return Rgb(0.0f);
-    return trans_tint * (Rgb(1.0f) - F) * v;
-}
-
-float MicrofacetLobe::pdf(Vec3 wi, Vec3 wo) const {
-    float eta = fresnel.refraction_eta();
-    if (wi.z < 0) {
-        if (!transmit) return 0.0f;
-        wi = flip_z(wi);
-        wo = flip_z(wo);
-        eta = 1.0f / eta;
-    }
-    if (wi.z <= 0 || wo.z == 0) return 0.0f;
-    float p;
-    if (wo.z > 0) {
-        if (!reflect) return 0.0f;
-        Vec3 h = normalize(wi + wo);
-        float woh = dot(wo, h);
-        if (woh <= 0) return 0.0f;
-        float pr = transmit ? reflect_prob(fresnel.eval(dot(wi, h), eta)) : 1.0f;
-        p = pr * mf.pdf_visible(wi, h) / (4.0f * woh);
-    } else {
-        if (!transmit || eta == 1.0f) return 0.0f;
-        Vec3 h = normalize(wi + wo * eta);
-        if (h.z < 0) h = -h;
-        float wih = dot(wi, h), woh = dot(wo, h);
-        if (wih * woh >= 0) return 0.0f;
-        float denom = wih + eta * woh;
-        float jac = eta * eta * std::fabs(woh) / (denom * denom);
-        float pt = reflect ? 1.0f - reflect_prob(fresnel.eval(wih, eta)) : 1.0f;
-        p = pt * mf.pdf_visible(wi, h) * jac;
-    }
-    return std::isfinite(p) ? p : 0.0f;
-}
-
-// The expressions of eval() and pdf() above, each shared value computed once, so the
-// results are bit-identical to the two calls (tests/render/test_lobes.cpp checks it).
+// f |cos_o| and the sampling density at once: the half vector, D, G1(wi) and F serve
+// both, and eval() and pdf() below are this function, so the mixture's NEE value and
+// the lobe's own are the same numbers. Reflection: f |cos_o| = F D G / (4 wi.z),
+// density D_wi(h) / (4 wo.h); transmission: Walter's form in radiance (the eta^2 of the
+// numerator cancels the 1/eta^2 radiance scaling), density D_wi(h) eta^2 |wo.h| / denom^2.
 Rgb MicrofacetLobe::eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
     *pdf = 0;
     float eta = fresnel.refraction_eta();
@@ -169,6 +112,17 @@ Rgb MicrofacetLobe::eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
     }
     if (!std::isfinite(v)) return Rgb(0.0f);
     return trans_tint * (Rgb(1.0f) - F) * v;
+}
+
+Rgb MicrofacetLobe::eval(Vec3 wi, Vec3 wo) const {
+    float unused;
+    return eval_pdf(wi, wo, &unused);
+}
+
+float MicrofacetLobe::pdf(Vec3 wi, Vec3 wo) const {
+    float p;
+    eval_pdf(wi, wo, &p);
+    return p;
 }
 
 bool MicrofacetLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {

@@ -65,28 +65,35 @@ void render_block(const BlockJob& job, int bx0, int by0, int bx1, int by1, Trace
             active[n_active++] = i;
         }
     }
-    // Compacted rays of one step; slot k belongs to lane index[k].
-    Vec3 origins[kLanes], dirs[kLanes];
+    // Compacted rays of one step; slot k belongs to lane index[k]. Two halves: the
+    // camera rays and the others are sorted in one pass over the lanes.
+    Vec3 origins[2 * kLanes], dirs[2 * kLanes];
     float tmax[kLanes];
-    Hit found[kLanes], hits[kLanes];
+    Hit found[2 * kLanes], hits[kLanes];
     bool blocked[kLanes];
-    int index[kLanes];
+    int index[2 * kLanes];
     while (n_active > 0) {
-        for (int pass = 0; pass < 2; ++pass) {  // camera rays, then the others
-            int m = 0;
-            for (int a = 0; a < n_active; ++a) {
-                Lane& l = lanes[active[a]];
-                if (l.camera != (pass == 0)) continue;
-                index[m] = active[a];
-                origins[m] = l.path.origin;
-                dirs[m++] = l.path.dir;
+        // One pass over the lanes sorts their rays, each group in lane order: camera
+        // rays (one origin) to slots [0, n_camera), the others to the second half.
+        int n_camera = 0, n_other = 0;
+        for (int a = 0; a < n_active; ++a) {
+            const int i = active[a];
+            const Lane& l = lanes[i];
+            if (l.camera) {
+                index[n_camera] = i;
+                dirs[n_camera++] = l.path.dir;
+            } else {
+                index[kLanes + n_other] = i;
+                origins[kLanes + n_other] = l.path.origin;
+                dirs[kLanes + n_other++] = l.path.dir;
             }
-            for (int k = 0; k < m; k += kPacket) {
-                if (pass == 0) world.intersect_coherent(job.camera.eye(), dirs + k, std::min(kPacket, m - k), found + k);
-                else world.intersect_packet(origins + k, dirs + k, std::min(kPacket, m - k), found + k);
-            }
-            for (int k = 0; k < m; ++k) hits[index[k]] = found[k];
         }
+        for (int k = 0; k < n_camera; k += kPacket)
+            world.intersect_coherent(job.camera.eye(), dirs + k, std::min(kPacket, n_camera - k), found + k);
+        for (int k = kLanes; k < kLanes + n_other; k += kPacket)
+            world.intersect_packet(origins + k, dirs + k, std::min(kPacket, kLanes + n_other - k), found + k);
+        for (int k = 0; k < n_camera; ++k) hits[index[k]] = found[k];
+        for (int k = kLanes; k < kLanes + n_other; ++k) hits[index[k]] = found[k];
         int m = 0;
         bool alive[kLanes];
         for (int a = 0; a < n_active; ++a) {

@@ -65,7 +65,7 @@ World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene
         try {
             plans_.push_back(std::make_unique<ClosurePlan>(*obj.material, o));
         } catch (const std::exception& e) {
-            throw std::runtime_error(fmt::format("material of object '{}': {}", obj.name, e.what()));
+            throw MaterialError(obj, fmt::format("material of object '{}': {}", obj.name, e.what()));
         }
         has_pass_through_ = has_pass_through_ || plans_.back()->may_pass();
         if (plans_.back()->may_emit()) {

@@ -27,10 +27,20 @@ struct LightSample {
     float pdf_area = 0;  // including nothing else: the emitter choice is separate
 };
 
+// A material that does not compile (an evaluator or plan error, located in the
+// material's own source), with its object, so that callers can point at the object in
+// the scene file as well.
+struct MaterialError : std::runtime_error {
+    MaterialError(const SceneObject& obj, const std::string& what)
+        : std::runtime_error(what), object_name(obj.name), material_loc(obj.material_spec.loc) {}
+    std::string object_name;
+    SourceLoc material_loc;  // the object's "material" entry in the scene file
+};
+
 class World {
 public:
-    // Compiles every object's material; throws std::runtime_error on an evaluator or
-    // plan error (with the material's location). The scene must outlive the world.
+    // Compiles every object's material; throws MaterialError on an evaluator or plan
+    // error. The scene must outlive the world.
     World(const Scene& scene, const eval::CompileOptions& opt);
     ~World();
     World(const World&) = delete;

@@ -115,6 +115,9 @@ void build_tables(RuleSet& rs);
 // Folds constant sub-templates, merges equal template nodes and sets every live node's
 // memo class (template_optimise.cpp). The rewrite's results do not change.
 void optimise_templates(RuleSet& rs);
+// Plans each rule's bindings as block copies of child fields (binding_plan.cpp). The
+// rewrite's results do not change.
+void plan_bindings(RuleSet& rs);
 // Compiles the pure parts of the templates to flat programs (template_program.cpp);
 // part of optimise_templates. The rewrite's results do not change.
 void compile_template_programs(RuleSet& rs);

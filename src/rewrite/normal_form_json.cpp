@@ -23,7 +23,7 @@ nlohmann::ordered_json normal_form_json(const RewriteResult& r, const RuleSet& r
         } else {
             f["value"] = nullptr;  // varying: a function expression (bake it, issue 4)
         }
-        fields[name] = std::move(f);
+        fields[std::string(name)] = std::move(f);
     }
     j["fields"] = std::move(fields);
     j["approximated"] = r.approximated;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstring>
 #include <stdexcept>
 
 #include "rewrite/template_eval.h"
@@ -24,8 +25,9 @@ struct Scratch {
     std::vector<uint32_t> fbeg;    // per term id: offset into fields
     std::vector<TermId> order;     // the closure terms of the pass, in increasing id order
     std::vector<TermId> stack;
-    // Field values of every state computed so far. Values, not terms: a constant
-    // field is interned only if the realisation or a non-constant operation needs it.
+    // Field values of every state computed so far (Pass::nfields_ of them; the
+    // buffer only grows). Values, not terms: a constant field is interned only if
+    // the realisation or a non-constant operation needs it.
     std::vector<Val> fields;
     std::vector<Val> slots;        // the bindings of the rule being tried
     std::vector<TermId> consts;
@@ -79,7 +81,7 @@ public:
         }
         s_.order.clear();
         s_.stack.clear();
-        s_.fields.clear();
+        nfields_ = 0;
         auto reach = [&](TermId id) {
             if (s_.state[id] != kNoState || !m_.term(id).is_closure()) return;
             s_.state[id] = kReached;
@@ -155,7 +157,7 @@ private:
             }
             case Op::Sum: {
                 if (t.nkids == 0) {
-                    out = {rs_.null_state, uint32_t(s_.fields.size())};
+                    out = {rs_.null_state, nfields_};
                     break;
                 }
                 // n-ary sums fold pairwise from the left through the binary table.
@@ -170,7 +172,7 @@ private:
             default:
                 // A closure-typed value that is not a closure term (a free closure
                 // input): it contributes nothing, so it is the null form.
-                out = {rs_.null_state, uint32_t(s_.fields.size())};
+                out = {rs_.null_state, nfields_};
                 if (std::find(approximated.begin(), approximated.end(), "free closure input") == approximated.end())
                     approximated.push_back("free closure input");
                 break;
@@ -193,39 +195,28 @@ private:
             }
         }
         // Unreachable for a checked rule set; keep going with the null form.
-        return {rs_.null_state, uint32_t(s_.fields.size())};
+        return {rs_.null_state, nfields_};
     }
 
     bool try_rule(uint16_t rule, bool swapped, TermId node, const Operand* kids, TermId weight, Operand& out) {
         const Rule& r = rs_.rules[rule];
         s_.memo.begin_application();
-        for (const Binding& b : r.binds) {
-            Val v;
-            switch (b.kind) {
-                case Binding::Arg: v = ev_.of_term(m_.kid(node, b.index)); break;
-                case Binding::Weight: v = ev_.of_term(weight); break;
-                default: {
-                    const Operand& k = kids[swapped ? b.child ^ 1 : b.child];
-                    v = s_.fields[k.fbeg + b.index];
-                    break;
-                }
-            }
-            if (b.equality) {
-                if (!same_value(slots_[b.slot], v)) return false;
-            } else {
-                slots_[b.slot] = v;
-            }
-        }
-        if (rule < rs_.rule_programs.size() && rs_.rule_programs[rule].count) {
-            // The rule's program: where-bindings, guards and fields in one loop.
-            out.fbeg = uint32_t(s_.fields.size());
-            s_.fields.resize(out.fbeg + r.field_tmpls.size());
-            if (!ev_.run_rule(rs_.rule_programs[rule], slots_, s_.fields.data() + out.fbeg)) {
-                s_.fields.resize(out.fbeg);
+        if (!bind(r, r.field_copies.empty() ? r.binds : r.other_binds, swapped, node, kids, weight)) return false;
+        if (rs_.has_rule_program(rule)) {
+            // The rule's program: where-bindings, guards and fields in one loop; the
+            // constant fields are copied in first, as one block.
+            const size_t nf = r.field_tmpls.size();
+            out.fbeg = push_fields(nf);
+            Val* fields = s_.fields.data() + out.fbeg;
+            if (!r.const_fields.empty())
+                std::memcpy(static_cast<void*>(fields), r.const_fields.data(), nf * sizeof(Val));
+            const TProgram& p = rs_.rule_programs[rule];
+            if (p.count && !ev_.run_rule(p, slots_, fields)) {
+                nfields_ = out.fbeg;
                 return false;
             }
             if (r.passthrough >= 0) {
-                s_.fields.resize(out.fbeg);
+                nfields_ = out.fbeg;
                 out = kids[r.shape == Shape::Scale ? 1 : (swapped ? r.passthrough ^ 1 : r.passthrough)];
                 return true;
             }
@@ -245,10 +236,48 @@ private:
         // Field templates read only the slots, so the values go straight to the end.
         size_t nf = r.field_tmpls.size();
         out.state = r.result_state;
-        out.fbeg = uint32_t(s_.fields.size());
-        s_.fields.resize(out.fbeg + nf);
+        out.fbeg = push_fields(nf);
         for (size_t i = 0; i < nf; ++i) s_.fields[out.fbeg + i] = canonical(ev_.val(r.field_tmpls[i]));
         return true;
+    }
+
+    // Binds the pattern variables of rule r to the slots: first the planned block
+    // copies of child fields (Rule::field_copies), then `binds` in order. False if a
+    // repeated variable differs.
+    bool bind(const Rule& r, const std::vector<Binding>& binds, bool swapped, TermId node, const Operand* kids,
+              TermId weight) {
+        for (const FieldCopy& c : r.field_copies) {
+            const Operand& k = kids[swapped ? c.child ^ 1 : c.child];
+            std::memcpy(static_cast<void*>(slots_ + c.slot), s_.fields.data() + k.fbeg + c.index,
+                        c.count * sizeof(Val));
+        }
+        for (const Binding& b : binds) {
+            Val v;
+            switch (b.kind) {
+                case Binding::Arg: v = ev_.of_term(m_.kid(node, b.index)); break;
+                case Binding::Weight: v = ev_.of_term(weight); break;
+                default: {
+                    const Operand& k = kids[swapped ? b.child ^ 1 : b.child];
+                    v = s_.fields[k.fbeg + b.index];
+                    break;
+                }
+            }
+            if (b.equality) {
+                if (!same_value(slots_[b.slot], v)) return false;
+            } else {
+                slots_[b.slot] = v;
+            }
+        }
+        return true;
+    }
+
+    // Room for n more field values at the end; returns where they start. The buffer
+    // only grows (no value is initialised twice): its values are written before read.
+    uint32_t push_fields(size_t n) {
+        const uint32_t beg = nfields_;
+        if (s_.fields.size() < beg + n) s_.fields.resize(std::max(2 * s_.fields.size(), beg + n));
+        nfields_ = beg + uint32_t(n);
+        return beg;
     }
 
     Material& m_;
@@ -257,7 +286,8 @@ private:
     Scratch& s_;
     TemplateEval ev_;
     Val* slots_;
-    size_t n_ = 0;  // the input's term count
+    size_t n_ = 0;        // the input's term count
+    uint32_t nfields_ = 0;  // the field values in use in s_.fields
 };
 
 Scratch& thread_scratch() {

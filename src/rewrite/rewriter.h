@@ -7,6 +7,7 @@
 // form from the RuleSet tables; the root's normal form is then realised as catalog
 // closures in the same arena.
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -29,11 +30,13 @@ struct RewriteOptions {
     std::vector<uint32_t>* rule_hits = nullptr;  // when set (size = rule count), counts per rule
 };
 
-// The normal form the root reached: its state and the terms of its fields.
+// The normal form the root reached: its state and the terms of its fields. The field
+// names are those of the RuleSet (a copy of each name per rewrite cost more than the
+// rest of building this value): valid while the rule set lives.
 struct NormalFormValue {
     int state = -1;
     std::string name;
-    std::vector<std::pair<std::string, TermId>> fields;
+    std::vector<std::pair<std::string_view, TermId>> fields;
 };
 
 struct RewriteResult {

@@ -49,7 +49,10 @@ bool compile_rules(const ast::File& f, RuleSet& rs, Diagnostics& diag, bool opti
         if (!c.function_used(fn.name)) diag.warning(fn.loc, "function '{}' is never used", fn.name);
     if (rs.rules.size() > 65535) diag.error(f.target_loc, "more than 65535 rules");
     if (diag.error_count() != errors) return false;
-    if (optimise) detail::optimise_templates(rs);
+    if (optimise) {
+        detail::optimise_templates(rs);
+        detail::plan_bindings(rs);
+    }
     detail::build_tables(rs);
     return true;
 }

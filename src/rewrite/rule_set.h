@@ -176,6 +176,15 @@ struct Guard {
     SourceLoc loc;
 };
 
+// A run of Field bindings that copy `count` consecutive fields of one child to
+// consecutive slots: one block copy instead of one binding step per field.
+struct FieldCopy {
+    uint16_t slot = 0;
+    uint16_t index = 0;  // the child's first field
+    uint16_t count = 0;
+    uint8_t child = 0;
+};
+
 // One child position of a Scale/Add/Layer pattern.
 struct ChildPattern {
     int state = -1;  // -1: a variable (or `_`) standing for any state
@@ -196,6 +205,16 @@ struct Rule {
     int passthrough = -1;      // >= 0: the replacement is child k unchanged
     std::vector<uint32_t> field_tmpls;  // one per field of result_state
     uint16_t nslots = 0;
+    // Set by the optimiser (plan_bindings, binding_plan.cpp) when it applies: `binds`
+    // as block copies of the child fields that are bound once, then the other
+    // bindings in their order. Empty field_copies: the rewriter runs `binds`.
+    std::vector<FieldCopy> field_copies;
+    std::vector<Binding> other_binds;
+    // Set with the rule's program (template_program.cpp): one value per field, the
+    // canonical constant of a field whose replacement is a numeric constant, copied
+    // in one block before the program runs, which stores only the other fields.
+    // Empty: the program stores every field.
+    std::vector<Val> const_fields;
     bool unconditional() const {
         if (!guards.empty()) return false;
         for (const Binding& b : binds)
@@ -237,10 +256,13 @@ public:
     std::vector<PSelect> pselects;
     std::vector<Val> pconsts;  // the numeric constants as the evaluator folds them
     uint32_t pregisters = 0;         // the most registers a program uses
-    // One program per rule (count 0: none, the templates run one by one): its
-    // where-bindings, guards and fields in try_rule's order, so that a sub-expression
-    // they share is computed once per application.
+    // One program per rule (count 0 and no Rule::const_fields: none, the templates
+    // run one by one): its where-bindings, guards and fields in try_rule's order, so
+    // that a sub-expression they share is computed once per application.
     std::vector<TProgram> rule_programs;
+    bool has_rule_program(size_t rule) const {
+        return rule < rule_programs.size() && (rule_programs[rule].count || !rules[rule].const_fields.empty());
+    }
 
     // Tables. leaf has one cell per catalog closure plus one (the last) for opaque
     // closures; scale has one per state; add and layer are states x states.

@@ -169,10 +169,12 @@ inline bool fold_lanes(const PInstr& in, const Val* const* bank, Val& d, F f) {
     if (is_triple(t)) {
         r[1] = lane(1);
         r[2] = lane(2);
+        if (!std::isfinite(r[0]) || !std::isfinite(r[1]) || !std::isfinite(r[2])) return false;
     } else {
+        // A scalar is broadcast: one lane to test.
+        if (!std::isfinite(r[0])) return false;
         r[1] = r[2] = r[0];
     }
-    if (!std::isfinite(r[0]) || !std::isfinite(r[1]) || !std::isfinite(r[2])) return false;
     d.c.type = t;
     d.id = kNoTerm;
     d.is_const = true;
@@ -474,8 +476,13 @@ Val TemplateEval::compute(const TNode& t) {
         }
         case TOp::Scale: return scale(k);
         case TOp::Add: {
+            // The null closure adds nothing: Material::add would rebuild the other
+            // operand, which is canonical, from its parts and find every term again.
             TermId a = eval(k[0]);
-            return of_term(m_.add(a, eval(k[1])));
+            TermId b = eval(k[1]);
+            if (m_.is_null_closure(b)) return of_term(a);
+            if (m_.is_null_closure(a)) return of_term(b);
+            return of_term(m_.add(a, b));
         }
         case TOp::Layer: {
             TermId top = eval(k[0]);

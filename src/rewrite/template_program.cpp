@@ -163,8 +163,10 @@ private:
     // A rule's where-bindings, guards and fields as one program, in try_rule's order.
     // What one of them computed outside a select stays in its register for the next
     // ones: computing it again would find the same terms, so sharing changes only the
-    // time. Returns an empty program if the rule does not fit.
-    TProgram compile_rule(const Rule& r) {
+    // time. A field that is a numeric constant goes to r.const_fields instead of a
+    // store (storing has no effect on the arena, so its order does not matter).
+    // Returns an empty program, and no const_fields, if the rule does not fit.
+    TProgram compile_rule(Rule& r) {
         begin_ = uint32_t(rs_.pcode.size());
         selects_begin_ = rs_.pselects.size();
         nregs_ = 0;
@@ -178,15 +180,28 @@ private:
         };
         for (auto& [slot, tmpl] : r.wheres) store(POp::StoreSlot, slot, emit_root(tmpl));
         for (const Guard& g : r.guards) store(POp::Guard, g.maybe ? 1 : 0, emit_root(g.tmpl));
-        for (size_t i = 0; i < r.field_tmpls.size(); ++i) store(POp::StoreField, int32_t(i), emit_root(r.field_tmpls[i]));
+        std::vector<Val> const_fields(r.field_tmpls.size());
+        bool any_const = false;
+        for (size_t i = 0; i < r.field_tmpls.size(); ++i) {
+            uint16_t v = emit_root(r.field_tmpls[i]);
+            if (!failed_ && (v >> kOperandIndexBits) == kOperandConst) {
+                // What StoreField would store, computed once here.
+                const_fields[i] = canonical(rs_.pconsts[v & ((1u << kOperandIndexBits) - 1)]);
+                any_const = true;
+            } else {
+                store(POp::StoreField, int32_t(i), v);
+            }
+        }
         restore(0);
         for (uint32_t x : assigned_) reg_[x] = kNone;
         assigned_.clear();
-        if (failed_ || here() == 0) {
+        r.const_fields.clear();
+        if (failed_ || (here() == 0 && !any_const)) {
             rs_.pcode.resize(begin_);
             rs_.pselects.resize(selects_begin_);
             return {};
         }
+        if (any_const) r.const_fields = std::move(const_fields);
         if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
         return {begin_, here(), 0};
     }

@@ -1,18 +1,139 @@
-// Issue 7's figures on the real-world corpus:
+// Two sets of figures:
+//
+// Issue 7's figures on the real-world corpus (--corpus):
 //  - the parse and simplify success rate per corpus folder (osl, materialx, cycles,
 //    appleseed), with every failure and its first error;
 //  - for 5 named MaterialX materials, the lobe count as written (closure calls the
 //    shader evaluates), after canonicalisation, and after each target.
 //
-//   bench_lobes
+// Issue 5's lobe costs (--lobes): CPU nanoseconds per eval_pdf, sample and albedo of
+// every lobe of tests/render/lobe_catalog.h (roughness 0.3, IOR 1.5; the hair lobes
+// included), median of 5 runs over the same random directions; and a unit sphere under
+// a white sky, 64 x 64 x 16 spp on 2 threads, for each hair closure against a diffuse
+// sphere in the same run (M samples per CPU-second x threads, and the ratio).
+//
+//   bench_lobes [--corpus] [--lobes]      (neither: both)
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <string>
+#include <vector>
 
 #include "../corpus/corpus_sweep.h"
+#include "../render/lobe_catalog.h"
+#include "../render/scene_util.h"
+#include "render/renderer.h"
+#include "render/rng.h"
+#include "render_anchors.h"
 
 using namespace cl;
 
-int main() {
+namespace {
+
+std::string load_average() {
+    std::ifstream in("/proc/loadavg");
+    std::string a, b, c;
+    in >> a >> b >> c;
+    return a + " " + b + " " + c;
+}
+
+// Median over runs of the CPU nanoseconds per call of op(i) for i in [0, n).
+template <class Op>
+double median_ns(int runs, int n, Op&& op) {
+    std::vector<double> t;
+    for (int r = 0; r < runs; ++r) {
+        double c0 = bench::process_cpu_seconds();
+        for (int i = 0; i < n; ++i) op(i);
+        t.push_back((bench::process_cpu_seconds() - c0) * 1e9 / n);
+    }
+    std::sort(t.begin(), t.end());
+    return t[t.size() / 2];
+}
+
+void lobe_costs() {
+    using namespace cl::render;
+    constexpr int kPairs = 20000, kRuns = 5;
+    std::vector<Vec3> wi(kPairs), wo(kPairs), u(kPairs);
+    Rng rng(5, 5);
+    auto dir = [&] { return normalize(Vec3(2 * rng.next() - 1, 2 * rng.next() - 1, 2 * rng.next() - 0.6f)); };
+    for (int i = 0; i < kPairs; ++i) wi[i] = dir(), wo[i] = dir(), u[i] = Vec3(rng.next(), rng.next(), rng.next());
+    std::printf("lobe costs: CPU ns per call, median of %d runs x %d direction pairs (roughness 0.3, IOR 1.5), "
+                "load %s\n",
+                kRuns, kPairs, load_average().c_str());
+    std::printf("%-28s %10s %10s %10s\n", "lobe", "eval_pdf", "sample", "albedo");
+    double sink = 0;
+    for (const test::NamedLobe& l : test::lobe_catalog(0.3f, 1.5f)) {
+        Lobe lobe{Frame(Vec3(0, 0, 1)), l.model};
+        double e = median_ns(kRuns, kPairs, [&](int i) {
+            float p;
+            sink += lobe.eval_pdf(wi[i], wo[i], &p).x + p;
+        });
+        double s = median_ns(kRuns, kPairs, [&](int i) {
+            LobeSample ls;
+            if (lobe.sample(wi[i], u[i], ls)) sink += ls.weight.x;
+        });
+        double a = median_ns(kRuns, kPairs, [&](int i) { sink += lobe.albedo(wi[i]).x; });
+        std::printf("%-28s %10.1f %10.1f %10.1f\n", l.name.c_str(), e, s, a);
+    }
+    std::printf("(checksum %g)\n", sink);
+}
+
+void hair_renders() {
+    using namespace cl::render;
+    struct Case {
+        const char* name;
+        const char* expr;
+    };
+    const Case cases[] = {
+        {"diffuse (anchor)", "color(0.5) * diffuse(N)"},
+        {"hair_chiang", "hair_chiang(N, color(0.25, 0.5, 1), 0.3, 0.3, 1, 0.035, 1.55)"},
+        {"hair_huang (as Chiang)", "hair_huang(N, color(0.25, 0.5, 1), 0.3, 0.035, 1.55, 0.85, 1, 1, 1)"},
+        {"chiang_hair_bsdf", "chiang_hair_bsdf(N, vector(0), color(1), color(1), color(1), 1.55, 0.05, 0.02, 0.2, "
+                             "0.2, 0.2, 0.2, 0.52, color(0.25, 0.5, 1))"},
+        {"hair_reflection", "hair_reflection(N, 0.1, 0.4, vector(0), 0)"},
+        {"hair_transmission", "color(0.8) * hair_transmission(N, 0.1, 0.4, vector(0), 0)"},
+    };
+    std::printf("\nhair spheres under a white sky: 64 x 64 x 16 spp, 2 threads, median of 3 runs, load %s\n",
+                load_average().c_str());
+    std::printf("%-24s %14s %14s %10s %12s\n", "closure", "Msamples/s", "Mrays/s", "vs diffuse", "mean pixel");
+    double anchor = 0;
+    for (const Case& c : cases) {
+        auto l = test::load_world(test::write_scene(
+            "bench_hair.json", test::sphere_scene(c.expr, R"({"type": "constant", "radiance": [1, 1, 1]})", 16)));
+        if (!l->world) {
+            std::printf("%-24s does not load: %s\n", c.name, l->diag.format_all().c_str());
+            continue;
+        }
+        RenderOptions opt;
+        opt.progress = false;
+        opt.width = opt.height = 64;
+        opt.spp = 16;
+        opt.threads = 2;
+        std::vector<double> sps, rps;
+        double mean = 0;
+        for (int r = 0; r < 3; ++r) {
+            RenderStats st;
+            double c0 = bench::process_cpu_seconds();
+            ImageRgb img = render::render(*l->world, opt, &st);
+            double cpu = (bench::process_cpu_seconds() - c0) / opt.threads;  // per-thread CPU seconds
+            sps.push_back(double(st.samples) / cpu * 1e-6);
+            rps.push_back(double(st.rays) / cpu * 1e-6);
+            mean = 0;
+            for (float v : img.data) mean += v;
+            mean /= double(img.data.size());
+        }
+        std::sort(sps.begin(), sps.end());
+        std::sort(rps.begin(), rps.end());
+        double m = sps[1];
+        if (anchor == 0) anchor = m;
+        std::printf("%-24s %14.3f %14.3f %10.2f %12.4f\n", c.name, m, rps[1], m / anchor, mean);
+    }
+}
+
+}  // namespace
+
+static void corpus_figures() {
     std::vector<corpus::Outcome> all;
     for (const auto& f : corpus::corpus_shaders()) all.push_back(corpus::sweep_one(f));
 
@@ -47,6 +168,25 @@ int main() {
             else std::printf(" %18zu", it->second);
         }
         std::printf("   (%s)\n", nm.rel);
+    }
+}
+
+int main(int argc, char** argv) {
+    bool corpus = false, lobes = false;
+    for (int i = 1; i < argc; ++i) {
+        if (std::strcmp(argv[i], "--corpus") == 0) corpus = true;
+        else if (std::strcmp(argv[i], "--lobes") == 0) lobes = true;
+        else {
+            std::fprintf(stderr, "usage: bench_lobes [--corpus] [--lobes]\n");
+            return 2;
+        }
+    }
+    if (!corpus && !lobes) corpus = lobes = true;
+    if (corpus) corpus_figures();
+    if (lobes) {
+        if (corpus) std::printf("\n");
+        lobe_costs();
+        hair_renders();
     }
     return 0;
 }

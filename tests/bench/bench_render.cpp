@@ -1,6 +1,8 @@
 // Render throughput on the reference scenes: samples/s and rays/s with 1 and 2 threads
-// (median of runs), the ratio to this machine's anchors (raw Embree: ~26 M incoherent
-// rays/s on 2 threads; a minimal diffuse path tracer: ~9 M paths/s of 3 segments), and
+// (median of runs), the ratio to two anchors measured in the same run on the same scene
+// and thread count (render_anchors.h: raw Embree on incoherent single rays, and a minimal
+// diffuse path tracer of 3 segments; the issue's fixed 26 M rays/s and 9 M paths/s on 2
+// threads are printed as context only), and
 // the time our tracer would need at each case's spp against Mitsuba 3's recorded time
 // (and their ratio), and a hash of the image: it must be the same for 1 and 2 threads.
 // Each case is rendered once more on 2 threads ray by ray (RenderOptions::ray_by_ray,
@@ -25,18 +27,28 @@
 #include "render/agreement.h"
 #include "render/material_loader.h"
 #include "render/renderer.h"
+#include "render_anchors.h"
 
 using namespace cl;
 
 namespace {
 
-constexpr double kEmbreeRaysPerSec = 26e6;  // raw Embree, incoherent single rays, 2 threads
-constexpr double kMinimalPathsPerSec = 9e6;  // minimal diffuse path tracer, 3 segments, 2 threads
+// The issue's figures for this machine (2 threads), printed next to the measured anchors.
+constexpr double kIssueEmbreeRaysPerSec = 26e6;  // raw Embree, incoherent single rays
+constexpr double kIssueMinimalPathsPerSec = 9e6;  // minimal diffuse path tracer, 3 segments
+// The minimal tracer's samples per pixel: enough to take ~0.1 s per run, small next to the renders.
+constexpr int kAnchorSpp = 4;
 
-double cpu_seconds() {
-    timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+using bench::process_cpu_seconds;
+
+// Median over runs of an anchor rate.
+template <class F>
+bench::AnchorRate median_anchor(int runs, F&& measure) {
+    std::vector<bench::AnchorRate> rs;
+    for (int r = 0; r < runs; ++r) rs.push_back(measure());
+    std::sort(rs.begin(), rs.end(),
+              [](const bench::AnchorRate& a, const bench::AnchorRate& b) { return a.per_cpu_second < b.per_cpu_second; });
+    return rs[rs.size() / 2];
 }
 
 // The 1, 5 and 15 minute load averages, to judge how loaded the machine was.
@@ -67,9 +79,9 @@ Measure median_run(const render::World& world, int spp, int threads, int runs, b
         opt.progress = false;
         opt.ray_by_ray = ray_by_ray;
         render::RenderStats st;
-        double c0 = cpu_seconds();
+        double c0 = process_cpu_seconds();
         render::ImageRgb img = render::render(world, opt, &st);
-        ms.push_back({st.seconds, cpu_seconds() - c0, double(st.samples), double(st.rays), image_hash(img)});
+        ms.push_back({st.seconds, process_cpu_seconds() - c0, double(st.samples), double(st.rays), image_hash(img)});
     }
     std::sort(ms.begin(), ms.end(), [](const Measure& a, const Measure& b) { return a.wall < b.wall; });
     return ms[ms.size() / 2];
@@ -99,9 +111,9 @@ int main(int argc, char** argv) {
     std::printf("median of %d runs, %d spp, 256x256 unless noted; load average at start: %s\n", runs, spp,
                 load_average().c_str());
     std::printf("%-26s %3s %8s %8s %10s %10s %10s %10s %8s %8s %12s %12s %9s %18s\n", "scene", "thr", "wall s", "cpu s",
-                "Msamp/s", "Mrays/s", "Msamp/cpu", "Mrays/cpu", "vs26M", "vs9M", "t@ref spp", "Mitsuba s", "ours/Mts",
-                "image hash");
-    std::vector<std::string> packet_lines;
+                "Msamp/s", "Mrays/s", "Msamp/cpu", "Mrays/cpu", "vsEmbree", "vsMinPT", "t@ref spp", "Mitsuba s",
+                "ours/Mts", "image hash");
+    std::vector<std::string> packet_lines, anchor_lines;
     bool all_same = true;
     for (const std::string& name : cases) {
         // "diffuse3": the furnace scene cut to 3 segments, the minimal path tracer's workload.
@@ -121,7 +133,13 @@ int main(int argc, char** argv) {
         render::World world(*scene, eval::CompileOptions{});
         size_t first_hash = 0;
         double packet_cpu = 0;
+        const bench::IncoherentRays incoherent = bench::record_incoherent_rays(world);
         for (int threads : {1, 2}) {
+            // The anchors on this scene and thread count, just before our render.
+            bench::AnchorRate embree =
+                median_anchor(runs, [&] { return bench::raw_embree_rate(world, incoherent, threads); });
+            bench::AnchorRate minimal =
+                median_anchor(runs, [&] { return bench::minimal_path_rate(world, threads, kAnchorSpp); });
             Measure m = median_run(world, spp, threads, runs);
             // Idle-machine rates: per CPU-second times the threads that would run.
             double sps = m.samples / m.wall, rps = m.rays / m.wall;
@@ -134,9 +152,13 @@ int main(int argc, char** argv) {
             all_same = all_same && same;
             std::printf("%-26s %3d %8.2f %8.2f %10.3f %10.3f %10.3f %10.3f %8.3f %8.3f %12.1f %12.1f %9.2f %016zx%s\n",
                         name.c_str(), threads, m.wall, m.cpu, sps * 1e-6, rps * 1e-6, sps_cpu * 1e-6, rps_cpu * 1e-6,
-                        rps_cpu / kEmbreeRaysPerSec, sps_cpu / kMinimalPathsPerSec, t_ref, t_mts,
+                        embree.per_cpu_second > 0 ? rps_cpu / embree.per_cpu_second : 0.0,
+                        sps_cpu / minimal.per_cpu_second, t_ref, t_mts,
                         t_mts > 0 ? t_ref / t_mts : 0.0, m.hash, same ? "" : " DIFFERS");
             std::fflush(stdout);
+            anchor_lines.push_back(fmt::format("{:<26} {:>3} {:>12.3f} {:>12.3f} {:>10.3f} {:>10.3f}", name, threads,
+                                               embree.per_cpu_second * 1e-6, minimal.per_cpu_second * 1e-6,
+                                               rps_cpu / kIssueEmbreeRaysPerSec, sps_cpu / kIssueMinimalPathsPerSec));
         }
         Measure r = median_run(world, spp, 2, runs, true);
         bool same = r.hash == first_hash;
@@ -147,10 +169,16 @@ int main(int argc, char** argv) {
     std::printf("\nray by ray (2 threads) against pixel blocks as packets, same binary and run:\n");
     std::printf("%-26s %10s %10s %8s %10s\n", "scene", "rbr cpu s", "pkt cpu s", "speed-up", "same image");
     for (const std::string& line : packet_lines) std::printf("%s\n", line.c_str());
+    std::printf("\nanchors measured on each scene in the same run (per CPU-second x threads; 0: no geometry), and our\n"
+                "ratio to the issue's fixed figures (26 M rays/s raw Embree, 9 M paths/s minimal tracer, 2 threads):\n");
+    std::printf("%-26s %3s %12s %12s %10s %10s\n", "scene", "thr", "Embree Mray", "minPT Mpath", "vs26M", "vs9M");
+    for (const std::string& line : anchor_lines) std::printf("%s\n", line.c_str());
     std::printf("load average at end: %s\n", load_average().c_str());
     std::printf("images bit-identical for 1 and 2 threads and ray by ray: %s\n", all_same ? "yes" : "NO");
     std::printf("M*/cpu = per CPU-second x threads (the rate on an otherwise idle machine);\n"
-                "vs26M = (Mrays/cpu) / 26 (raw Embree), vs9M = (Msamp/cpu) / 9 (minimal 3-segment path tracer);\n"
+                "vsEmbree = (Mrays/cpu) / raw Embree incoherent single rays (same scene, threads and run);\n"
+                "vsMinPT = (Msamp/cpu) / minimal diffuse 3-segment path tracer (same scene, threads and run;\n"
+                "a like-for-like workload only for diffuse3);\n"
                 "t@ref spp = idle-machine time extrapolated to the case's spp, to compare with Mitsuba's;\n"
                 "ours/Mts = t@ref spp / Mitsuba s (below 1: faster than Mitsuba; Mitsuba ran on 2 threads, so the\n"
                 "2-thread row is the comparison).\n");

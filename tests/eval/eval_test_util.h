@@ -1,19 +1,38 @@
 #pragma once
-// Helpers shared by the eval tests: load a shader, evaluate roots of a Material at
-// given inputs.
+// Helpers shared by the eval tests: temporary folders, load a shader, evaluate roots
+// of a Material at given inputs.
 #include <catch2/catch.hpp>
 
 #include <array>
 #include <filesystem>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "algebra/material.h"
 #include "eval/evaluator.h"
 #include "frontend/frontend.h"
 
 namespace cl::test {
+
+// <tmp>/cl_test_<tag>_<pid>, created on first use and kept for the whole run (one
+// per process, so that parallel test runs do not share files).
+inline std::filesystem::path process_temp_dir(const std::string& tag) {
+    std::filesystem::path p = std::filesystem::temp_directory_path() / ("cl_test_" + tag + "_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(p);
+    return p;
+}
+
+// process_temp_dir(tag) / name, emptied: a fresh folder for one test.
+inline std::filesystem::path fresh_temp_dir(const std::string& tag, const std::string& name) {
+    std::filesystem::path d = process_temp_dir(tag) / name;
+    std::filesystem::remove_all(d);
+    std::filesystem::create_directories(d);
+    return d;
+}
 
 // Loads a shader file; the test stops there, with the diagnostics, if it does not load.
 inline std::unique_ptr<Material> load_shader(const std::filesystem::path& file, SourceManager& sm) {

@@ -26,12 +26,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-    fs::path d = fs::temp_directory_path() / ("cl_test_bake_fold_" + std::to_string(::getpid())) / name;
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
+fs::path fresh_dir(const std::string& name) { return test::fresh_temp_dir("bake_fold", name); }
 
 // The diffuse weight varies in the graph (it reads u) but not over [0, 1): floor(u *
 // 0.5) is 0 there. The roughness varies.

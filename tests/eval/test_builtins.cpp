@@ -432,19 +432,19 @@ TEST_CASE("every built-in is either evaluated or refused with its location", "[e
     for (Fn f : {Fn::Select, Fn::MakeTriple, Fn::Cast, Fn::Comp, Fn::Dot, Fn::Cross, Fn::Length, Fn::Distance,
                  Fn::Normalize, Fn::Faceforward, Fn::Reflect, Fn::Refract, Fn::Rotate, Fn::Luminance,
                  Fn::Transform, Fn::Transformc, Fn::Blackbody, Fn::Wavelength, Fn::Noise, Fn::Snoise, Fn::Pnoise,
-                 Fn::Psnoise, Fn::Cellnoise, Fn::Hashnoise, Fn::Texture, Fn::Environment, Fn::Dx, Fn::Dy, Fn::Area,
+                 Fn::Psnoise, Fn::Cellnoise, Fn::Hashnoise, Fn::Texture, Fn::Texture3d, Fn::Environment, Fn::Dx, Fn::Dy, Fn::Area,
                  Fn::FilterWidth, Fn::SurfaceArea, Fn::CalculateNormal, Fn::Backfacing, Fn::Raytype, Fn::GetAttribute,
                  Fn::SmoothLinearstep})
         covered.insert(f);
-    // Refused: arrays have no value representation, a matrix is only transform()'s operand,
-    // texture3d has no files.
-    for (Fn f : {Fn::MakeArray, Fn::MakeMatrix, Fn::Texture3d}) {
+    // Refused as values: an array literal is only a closure argument (the front-end unrolls
+    // arrays), a matrix only transform()'s operand. (test_builtin_coverage.cpp compiles a
+    // use of every other built-in from OSL source.)
+    for (Fn f : {Fn::MakeArray, Fn::MakeMatrix}) {
         Material m;
         m.source_path = "shader.osl";
         SourceLoc loc{1, 7, 3};
         std::vector<TermId> args;
         for (int i = 0; i < builtin_info(f).min_args; ++i) args.push_back(m.global(GlobalId::u));
-        if (f == Fn::Texture3d) args[0] = m.const_string("vol.vdb");
         // Typed as float so that the root passes the type check and the op is reached.
         TermId t = m.call(f, Type::Float, args, loc);
         std::vector<TermId> roots = {t};

@@ -13,6 +13,7 @@
 
 #include "eval/exr_planes.h"
 #include "eval/texture.h"
+#include "eval_test_util.h"
 
 using namespace cl;
 using namespace cl::eval;
@@ -20,14 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temp_dir() {
-    static fs::path d = [] {
-        fs::path p = fs::temp_directory_path() / ("cl_test_exr_planes_" + std::to_string(::getpid()));
-        fs::create_directories(p);
-        return p;
-    }();
-    return d;
-}
+fs::path temp_dir() { return test::process_temp_dir("exr_planes"); }
 
 // w x h texels of nc channels with varied values, a few of them extreme.
 std::vector<float> pattern(int w, int h, int nc) {

@@ -104,19 +104,48 @@ TEST_CASE("cell noise is constant on each lattice cell and differs between cells
     CHECK(noise1(NoiseKind::Cell, 3, a, nullptr, false, 0) != noise1(NoiseKind::Cell, 3, a, nullptr, false, 1));
 }
 
-TEST_CASE("periodic noise repeats with its period", "[eval][noise]") {
+TEST_CASE("periodic noise repeats with its period, for every kind", "[eval][noise]") {
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> d(-10.0f, 10.0f);
     for (int dims = 1; dims <= 4; ++dims)
-        for (NoiseKind k : {NoiseKind::Perlin, NoiseKind::Cell}) {
+        for (NoiseKind k : {NoiseKind::Perlin, NoiseKind::UPerlin, NoiseKind::Simplex, NoiseKind::USimplex,
+                            NoiseKind::Cell, NoiseKind::Hash, NoiseKind::Gabor}) {
+            if (k == NoiseKind::Gabor && dims == 4) continue;  // gabor has at most 3 dimensions
+            INFO("kind " << noise_kind_name(k) << ", dims " << dims);
             float per[4] = {4, 3, 5, 2};
-            for (int i = 0; i < 500; ++i) {
+            const int count = k == NoiseKind::Gabor ? 60 : 500;
+            for (int i = 0; i < count; ++i) {
                 float a[4] = {d(rng), d(rng), d(rng), d(rng)}, b[4];
+                // Hash noise hashes the wrapped float bits: exactly representable points.
+                if (k == NoiseKind::Hash)
+                    for (float& x : a) x = std::round(x * 8.0f) / 8.0f;
                 for (int j = 0; j < 4; ++j) b[j] = a[j] + per[j] * float(1 + i % 3);
                 float x = noise1(k, dims, a, per, true, 0), y = noise1(k, dims, b, per, true, 0);
-                REQUIRE(x == Approx(y).margin(2e-5));
+                REQUIRE(x == Approx(y).margin(k == NoiseKind::Gabor ? 1e-4 : 2e-5));
             }
         }
+}
+
+TEST_CASE("periodic simplex noise keeps the range and is continuous across the wrap", "[eval][noise]") {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> d(-6.0f, 6.0f);
+    float per[4] = {3, 3, 3, 3};
+    for (int dims = 1; dims <= 4; ++dims) {
+        Range r;
+        for (int i = 0; i < 4000; ++i) {
+            float a[4] = {d(rng), d(rng), d(rng), d(rng)}, b[4];
+            r.add(noise1(NoiseKind::Simplex, dims, a, per, true, 0));
+            // Across the wrap point (x = 3): small steps, small changes.
+            for (int j = 0; j < 4; ++j) a[j] = 3.0f - 5e-4f, b[j] = 3.0f + 5e-4f;
+            a[0] += float(i % 7) * 0.1f, b[0] += float(i % 7) * 0.1f;
+            REQUIRE(std::fabs(noise1(NoiseKind::Simplex, dims, a, per, true, 0) -
+                              noise1(NoiseKind::Simplex, dims, b, per, true, 0)) < 0.02f);
+        }
+        CHECK(r.lo >= -1.0f);
+        CHECK(r.hi <= 1.0f);
+        CHECK(r.hi - r.lo > 0.8f);  // the blend keeps the contrast
+        CHECK(std::fabs(r.mean()) < 0.05);
+    }
 }
 
 TEST_CASE("noise() calls in a material evaluate like the scalar functions", "[eval][noise]") {
@@ -161,17 +190,31 @@ TEST_CASE("noise() calls in a material evaluate like the scalar functions", "[ev
     CHECK(again == out);
 }
 
-TEST_CASE("unknown and unsupported noise names are errors with the location", "[eval][noise]") {
+TEST_CASE("unknown noise names and misplaced noise options are errors with the location", "[eval][noise]") {
     Material m;
     m.source_path = "n.osl";
     SourceLoc at{1, 4, 9};
-    TermId g = m.call(Fn::Noise, Type::Float, {m.const_string("gabor", at), m.global(GlobalId::P)}, at);
-    std::vector<TermId> roots = {g};
-    REQUIRE_THROWS_WITH(Program::compile(m, roots), Catch::Contains("n.osl:4:9: error: unknown noise type 'gabor'") &&
-                                                        Catch::Contains("gabor noise is not supported"));
+    TermId P = m.global(GlobalId::P);
+    auto refused = [&](TermId t, const char* what) {
+        std::vector<TermId> roots = {t};
+        REQUIRE_THROWS_WITH(Program::compile(m, roots), Catch::Contains("n.osl:4:9: error: ") && Catch::Contains(what));
+    };
+    refused(m.call(Fn::Noise, Type::Float, {m.const_string("worley", at), P}, at), "unknown noise type 'worley'");
+    refused(m.call(Fn::Noise, Type::Float, {m.const_string("perlin", at), P, m.const_string("bandwidth", at),
+                                            m.const_float(2)}, at),
+            "'perlin' noise takes no options");
+    refused(m.call(Fn::Noise, Type::Float, {m.const_string("gabor", at), P, m.const_string("impulses", at),
+                                            m.global(GlobalId::u)}, at),
+            "noise option 'impulses' needs a constant number");
+    refused(m.call(Fn::Noise, Type::Float, {m.const_string("gabor", at), P, m.const_string("octaves", at),
+                                            m.const_float(2)}, at),
+            "unknown noise option 'octaves'");
+    refused(m.call(Fn::Noise, Type::Float, {m.const_string("gabor", at), P, m.global(GlobalId::u)}, at),
+            "gabor noise has 1 to 3 dimensions");
+    // Every kind has a periodic form now.
     TermId s = m.call(Fn::Pnoise, Type::Float, {m.const_string("simplex"), m.global(GlobalId::u), m.const_float(2)}, at);
-    roots = {s};
-    REQUIRE_THROWS_WITH(Program::compile(m, roots), Catch::Contains("periodic noise is not available"));
+    std::vector<TermId> roots = {s};
+    CHECK_NOTHROW(Program::compile(m, roots));
 }
 
 TEST_CASE("batched cell and perlin noise give noise1's bits (NaN for NaN), also for huge and non-finite points", "[eval][noise]") {

@@ -68,9 +68,7 @@ std::map<std::string, TermId> closure_arguments(const Material& m) {
 }  // namespace
 
 TEST_CASE("simplify --bake: the baked simplified material re-parses and matches the unbaked one", "[bake][cli]") {
-    const fs::path dir = fs::temp_directory_path() / "closure_lod_simplify_bake";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    const fs::path dir = test::fresh_temp_dir("simplify_bake", "cli");
     write_input(dir / "base.exr");
     write_input(dir / "flat.exr", 0.3f);
     { std::ofstream(dir / "tiles.osl") << kShader; }

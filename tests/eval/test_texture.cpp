@@ -19,14 +19,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temp_dir() {
-    static fs::path d = [] {
-        fs::path p = fs::temp_directory_path() / ("cl_test_texture_" + std::to_string(::getpid()));
-        fs::create_directories(p);
-        return p;
-    }();
-    return d;
-}
+fs::path temp_dir() { return test::process_temp_dir("texture"); }
 
 // An 8 x 4 float RGB EXR: texel (x, y) = (x, y, x + 10 y).
 std::string write_grid_exr(const std::string& name) {

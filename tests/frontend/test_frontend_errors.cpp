@@ -159,7 +159,7 @@ TEST_CASE("an empty file", "[errors]") {
 TEST_CASE("unsupported constructs name themselves", "[errors]") {
     auto r = lower_source("float g = 1;\nshader s() { Ci = diffuse(N); }\n");
     check_error(r, "1:9: expected '(' after function name 'g' (global variables are not supported), found '='");
-    auto v = lower_source("shader s() {\n  float a[3];\n  int i = int(u * 3);\n  Ci = a[i] * diffuse(N);\n}\n");
-    check_error(v,
-                "4:10: array index must be a constant (arrays are unrolled; varying indices are not supported)");
+    // Reading a[i] with a varying i is a select chain; writing through one is not supported.
+    auto v = lower_source("shader s() {\n  float a[3];\n  int i = int(u * 3);\n  a[i] = 1;\n  Ci = a[0] * diffuse(N);\n}\n");
+    check_error(v, "4:5: array index must be a constant int here");
 }

@@ -52,6 +52,11 @@ TEST_CASE("reference cases: region means agree with Mitsuba at reduced cost", "[
                           << " " << r.z.z);
                 CHECK(r.pass);
             }
+            // The image within noise, pixel by pixel over the regions: a misregistered, flipped
+            // or wrongly filtered image gives a chi2 far above the pure-noise level.
+            INFO(name << ": pixel chi2 " << a.pixel_chi2 << " over " << a.chi2_pixels << " pixels");
+            CHECK(a.chi2_pixels > 0);
+            CHECK(a.pixel_chi2 <= kPixelChi2Max);
         }
     }
 }
@@ -82,10 +87,10 @@ TEST_CASE("reference cases: full films, agreement table", "[.full]") {
         // Pure noise gives about 1 (1.03-1.07: Mitsuba's 32-64 passes) when Mitsuba's noise
         // dominates a pixel's variance, up to (k-1)/(k-3) when ours does: our standard error
         // comes from our k passes, so d / se is a t statistic with k-1 degrees of freedom.
-        std::printf("%-26s pixel chi2 %.3f over %zu pixels (pure noise: about 1 to %.2f); %d spp in %.1f s (Mitsuba %d "
-                    "spp in %.1f s)\n\n",
-                    name.c_str(), a.pixel_chi2, a.chi2_pixels, double(kFullPasses - 1) / double(kFullPasses - 3), spp,
-                    secs, ref.spp, ref.reference_seconds);
+        std::printf("%-26s pixel chi2 %.3f over %zu pixels (pure noise: about 1 to %.2f; the reduced test's bound "
+                    "%.2f); %d spp in %.1f s (Mitsuba %d spp in %.1f s)\n\n",
+                    name.c_str(), a.pixel_chi2, a.chi2_pixels, double(kFullPasses - 1) / double(kFullPasses - 3),
+                    kPixelChi2Max, spp, secs, ref.spp, ref.reference_seconds);
         std::fflush(stdout);
         all = all && a.pass;
     }

@@ -15,6 +15,14 @@ constexpr int kReducedPasses = 8;
 constexpr double kRelTol = 0.01;
 constexpr double kReducedZ = 4.5;
 
+// Per-pixel chi2 of the reduced test (mean of (ours - ref)^2 / (se_ours^2 + se_ref^2)
+// over the regions' pixels). With our standard error from kReducedPasses passes, d / se
+// is a Student t with k - 1 = 7 dof when our noise dominates, so pure noise gives up to
+// E[t^2] = (k - 1) / (k - 3) = 1.4 (measured 1.20-1.55 over the 14 cases); the bound
+// leaves 1.5x for the heavy tails of highlights. Shifting our image by one pixel gives
+// 3.3 to 3000 (every case fails except the uniform furnace).
+constexpr double kPixelChi2Max = 1.5 * double(kReducedPasses - 1) / double(kReducedPasses - 3);
+
 // Full check (tests/reference/check_all.sh): the criterion.
 constexpr double kFullZ = 3.0;
 constexpr int kFullPasses = 8;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "render/hair_closures.h"
 #include "render/lobe.h"
 
 namespace cl::test {
@@ -65,6 +66,23 @@ inline std::vector<NamedLobe> lobe_catalog(float roughness, float ior) {
     refr.reflect = false;
     v.push_back({"refraction", refr, true, false, true});
     v.push_back({"transparent", TransparentLobe{}, true, true, true});
+    // Hair (lobe_hair.h) in its fibre frame (x = the tangent): Cycles' roughness maps,
+    // a brown absorption and a 2 degree tilt. No hair model is reciprocal.
+    ChiangHairLobe hair;
+    const float hv = chiang_variance(roughness), hs = chiang_logistic_scale(roughness);
+    hair.v[0] = hv;
+    hair.v[1] = 0.25f * hv;
+    hair.v[2] = 4.0f * hv;
+    hair.s[0] = hair.s[1] = hair.s[2] = hs;
+    hair.eta = std::max(ior, 1.0f);
+    hair.sigma_a = Rgb(0.2f, 0.5f, 1.1f);
+    hair.set_tilt(0.035f);
+    v.push_back({"hair_chiang", hair, true, false});
+    CyclesHairLobe kajiya;
+    kajiya.roughness1 = kajiya.roughness2 = roughness;
+    v.push_back({"hair_reflection", kajiya, true, false});
+    kajiya.transmit = true;
+    v.push_back({"hair_transmission", kajiya, true, false});
     return v;
 }
 

@@ -7,10 +7,26 @@
 #include <optional>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "render/material_loader.h"
 #include "render/world.h"
 
 namespace cl::test {
+
+// A unit sphere seen from +Z, filling the centre of a 32 x 32 film (64 spp), under
+// the given environment JSON.
+inline std::string sphere_scene(const std::string& expr, const std::string& env, int max_depth = 64) {
+    return fmt::format(R"({{
+  "camera": {{"eye": [0, 0, 4], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_x": 30}},
+  "film": {{"width": 32, "height": 32, "spp": 64}},
+  "environment": {},
+  "objects": [{{"sphere": {{"center": [0, 0, 0], "radius": 1, "segments": 64, "rings": 32}},
+               "material": {{"expression": "{}"}}}}],
+  "integrator": {{"max_depth": {}}}
+}})",
+                       env, expr, max_depth);
+}
 
 inline std::string write_scene(const std::string& name, const std::string& text) {
     auto dir = std::filesystem::temp_directory_path() / "cl_test_render";

@@ -16,19 +16,7 @@ using namespace cl::render;
 
 namespace {
 
-// A unit sphere seen from +Z, filling the centre of a small film.
-std::string sphere_scene(const std::string& expr, const std::string& env, int max_depth = 64) {
-    return fmt::format(R"({{
-  "camera": {{"eye": [0, 0, 4], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_x": 30}},
-  "film": {{"width": 32, "height": 32, "spp": 64}},
-  "environment": {},
-  "objects": [{{"sphere": {{"center": [0, 0, 0], "radius": 1, "segments": 64, "rings": 32}},
-               "material": {{"expression": "{}"}}}}],
-  "integrator": {{"max_depth": {}}}
-}})",
-                       env, expr, max_depth);
-}
-
+using cl::test::sphere_scene;
 using Loaded = cl::test::LoadedWorld;
 using cl::test::write_scene;
 inline std::unique_ptr<Loaded> load(const std::string& path) { return cl::test::load_world(path); }
@@ -186,7 +174,10 @@ TEST_CASE("closure plan: every catalog BSDF the tracer models yields a lobe", "[
         "burley_diffuse_bsdf(N, color(0.5), 0.3)", "translucent_bsdf(N, color(0.5))", "sheen_bsdf(N, color(0.5), 0.3)",
         R"(dielectric_bsdf(N, vector(0), color(1), color(1), 0.2, 0.2, 1.5, "ggx"))",
         R"(conductor_bsdf(N, vector(0), 0.2, 0.2, color(0.2), color(3), "beckmann"))",
-        R"(generalized_schlick_bsdf(N, vector(0), color(1), color(0), 0.2, 0.2, color(0.04), color(1), 5, "ggx"))"};
+        R"(generalized_schlick_bsdf(N, vector(0), color(1), color(0), 0.2, 0.2, color(0.04), color(1), 5, "ggx"))",
+        "hair_chiang(N, color(0.25), 0.3, 0.3, 1, 0.035, 1.55)", "hair_huang(N, color(0.25), 0.3, 0.035, 1.55, 0.85, 1, 1, 1)",
+        "chiang_hair_bsdf(N, vector(1, 0, 0), color(1), color(1), color(1), 1.55, 0.1, 0.05, 0.2, 0.3, 0.3, 0.3, 0.5, color(0.25))",
+        "hair_reflection(N, 0.1, 0.5, vector(1, 0, 0), 0)", "hair_transmission(N, 0.1, 0.5, vector(0), 0)"};
     for (const char* e : exprs) {
         auto m = load_expression(e, sm, diag);
         INFO(e << "\n" << diag.format_all());

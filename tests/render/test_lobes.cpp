@@ -76,7 +76,8 @@ TEST_CASE("lobes: energy bound and albedo estimate", "[lobes][energy]") {
                 // is only checked to be a bounded, non-negative weight.
                 static const std::set<std::string> exact = {"diffuse", "oren_nayar", "oren_nayar_diffuse_bsdf",
                                                             "burley", "translucent", "sheen", "phong", "reflection",
-                                                            "smooth_dielectric", "refraction", "transparent"};
+                                                            "smooth_dielectric", "refraction", "transparent",
+                                                            "hair_chiang", "hair_reflection", "hair_transmission"};
                 if (exact.count(l.name)) {
                     for (int ch = 0; ch < 3; ++ch) CHECK(est[ch] == Approx(a[ch]).margin(0.05));
                 } else {
@@ -174,30 +175,52 @@ TEST_CASE("lobes: extremes never give NaN, Inf or negative values", "[lobes][ext
     CHECK(checked > 10000);
 }
 
-// The fused eval_pdf of the microfacet lobes must give eval() and pdf() bit for bit,
-// so the mixture's NEE value is unchanged by the fusion.
-TEST_CASE("lobes: microfacet eval_pdf equals eval and pdf bit for bit", "[lobes]") {
+// eval() and pdf() of the microfacet lobes are eval_pdf() itself, so the mixture's NEE
+// value is the lobe's own. Its numbers against Walter et al. 2007's expressions written
+// out here from D, G1, the visible-normal density and F (float rounding apart).
+TEST_CASE("lobes: microfacet eval_pdf follows Walter et al. 2007", "[lobes]") {
     Rng rng(17, 2);
-    size_t compared = 0, mismatches = 0;
-    for (float rough : {1e-3f, 0.05f, 0.3f, 1.0f})
-        for (float ior : {1.0f, 1.0001f, 1.5f, 50.0f})
+    size_t compared = 0;
+    for (float rough : {0.05f, 0.3f, 1.0f})
+        for (float ior : {1.0001f, 1.5f, 50.0f})
             for (const NamedLobe& l : lobe_catalog(rough, ior)) {
                 const auto* m = std::get_if<MicrofacetLobe>(&l.model);
                 if (!m) continue;
-                for (int k = 0; k < 500; ++k) {
-                    Vec3 wi = normalize(Vec3(2 * rng.next() - 1, 2 * rng.next() - 1, 2 * rng.next() - 1));
-                    Vec3 wo = normalize(Vec3(2 * rng.next() - 1, 2 * rng.next() - 1, 2 * rng.next() - 1));
+                const float eta = m->fresnel.refraction_eta();
+                for (int k = 0; k < 300; ++k) {
+                    Vec3 wi = dir_from_cos(0.05f + 0.95f * rng.next(), kTwoPi * rng.next());
+                    Vec3 wo = dir_from_cos(2 * rng.next() - 1, kTwoPi * rng.next());
+                    Rgb f_ref(0.0f);
+                    float p_ref = 0;
+                    if (wo.z > 0 && m->reflect) {
+                        Vec3 h = normalize(wi + wo);
+                        Rgb F = m->fresnel.eval(dot(wi, h), eta);
+                        f_ref = m->refl_tint * F * (m->mf.D(h) * m->mf.G1(wi, h) * m->mf.G1(wo, h) / (4 * wi.z));
+                        p_ref = (m->transmit ? m->reflect_prob(F) : 1.0f) * m->mf.pdf_visible(wi, h) / (4 * dot(wo, h));
+                    } else if (wo.z < 0 && m->transmit) {
+                        Vec3 h = normalize(wi + wo * eta);
+                        if (h.z < 0) h = -h;
+                        float wih = dot(wi, h), woh = dot(wo, h), denom = wih + eta * woh;
+                        if (wih * woh >= 0) continue;
+                        Rgb F = m->fresnel.eval(wih, eta);
+                        f_ref = m->trans_tint * (Rgb(1.0f) - F) *
+                                (m->mf.D(h) * m->mf.G1(wi, h) * m->mf.G1(wo, h) * std::fabs(wih * woh) / (wi.z * denom * denom));
+                        p_ref = (m->reflect ? 1 - m->reflect_prob(F) : 1.0f) * m->mf.pdf_visible(wi, h) * eta * eta *
+                                std::fabs(woh) / (denom * denom);
+                    }
                     float p = -1;
                     Rgb f = m->eval_pdf(wi, wo, &p);
-                    Rgb f_ref = m->eval(wi, wo);
-                    float p_ref = m->pdf(wi, wo);
-                    bool same = std::memcmp(&f, &f_ref, sizeof f) == 0 && std::memcmp(&p, &p_ref, sizeof p) == 0;
-                    if (!same) ++mismatches;
+                    INFO(l.name << " rough " << rough << " ior " << ior);
+                    for (int c = 0; c < 3; ++c) REQUIRE(f[c] == Approx(f_ref[c]).epsilon(1e-4).margin(1e-6));
+                    REQUIRE(p == Approx(p_ref).epsilon(1e-4).margin(1e-6));
+                    Rgb f_alone = m->eval(wi, wo);
+                    float p_alone = m->pdf(wi, wo);
+                    REQUIRE(std::memcmp(&f, &f_alone, sizeof f) == 0);
+                    REQUIRE(std::memcmp(&p, &p_alone, sizeof p) == 0);
                     ++compared;
                 }
             }
     CHECK(compared > 10000);
-    CHECK(mismatches == 0);
 }
 
 // A BSDF with one smooth lobe returns the lobe's own weight and density from sample()

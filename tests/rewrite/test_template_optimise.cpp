@@ -270,16 +270,20 @@ TEST_CASE("a rule's one program builds what its templates build one by one") {
             const TProgram& p = fast->rule_programs[i];
             size_t roots = r.wheres.size() + r.guards.size() + r.field_tmpls.size();
             // Every rule with templates fits in one program, which ends in its stores.
-            CHECK((p.count > 0) == (roots > 0));
-            compiled += p.count > 0;
-            size_t stores = 0;
+            // Constant fields are copied in as a block (Rule::const_fields), not stored.
+            size_t consts = size_t(std::count_if(r.const_fields.begin(), r.const_fields.end(),
+                                                 [](const Val& v) { return v.is_const; }));
+            CHECK(fast->has_rule_program(i) == (roots > 0));
+            CHECK(r.const_fields.size() == (consts ? r.field_tmpls.size() : 0));
+            compiled += fast->has_rule_program(i);
+            size_t stores = consts;
             for (uint32_t k = 0; k < p.count; ++k) {
                 const PInstr& in = fast->pcode[p.begin + k];
                 if (in.op == POp::Branch || in.op == POp::Jump) REQUIRE(uint32_t(in.a) <= p.count);
                 stores += in.op == POp::StoreSlot || in.op == POp::Guard || in.op == POp::StoreField;
                 walks += in.op == POp::Walk;  // array_mean(): the walk inside a program
             }
-            CHECK(stores == (p.count ? roots : 0));
+            CHECK(stores == (fast->has_rule_program(i) ? roots : 0));
         }
         CHECK(compiled > fast->rules.size() / 2);
         // The path it replaces: the same optimised templates, run one by one.
@@ -299,6 +303,108 @@ TEST_CASE("a rule's one program builds what its templates build one by one") {
         }
     }
     CHECK(walks > 0);
+}
+
+TEST_CASE("planned block copies of child fields bind what the bindings one by one bind") {
+    SourceManager sm;
+    Diagnostics diag(sm);
+    std::vector<std::unique_ptr<Material>> inputs;
+    for (const std::string& path : sample_shaders()) {
+        SourceManager msm;
+        Diagnostics mdiag(msm);
+        auto m = load_shader_file(path, msm, mdiag);
+        if (m && m->root != kNoTerm) inputs.push_back(std::move(m));
+    }
+    // Swapped operands (a Black or a different form on either side of a sum) and
+    // repeated variables, whose equality tests run after the copies.
+    for (const char* e : {"emission() + 0.5 * diffuse(N)", "0.5 * diffuse(N) + emission()",
+                          "layer(u * diffuse(N), phong(N, 20)) + transparent()",
+                          "u * diffuse(N) + v * diffuse(normalize(N + dPdu)) + 0.2 * phong(N, 5)"}) {
+        auto m = load_expression(e, sm, diag);
+        INFO(e);
+        REQUIRE(m);
+        inputs.push_back(std::move(m));
+    }
+    REQUIRE(inputs.size() > 100);
+    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+        auto fast = load_rule_set(rules_path_for_target(name), sm, diag);
+        REQUIRE(fast);
+        // The path it replaces: the same rule set binding one variable at a time.
+        RuleSet one_by_one = *fast;
+        size_t planned = 0;
+        for (Rule& r : one_by_one.rules) {
+            if (r.field_copies.empty()) continue;
+            ++planned;
+            size_t copied = 0;
+            for (const FieldCopy& c : r.field_copies) copied += c.count;
+            // Every binding is either copied or among the others, in its order.
+            CHECK(copied + r.other_binds.size() == r.binds.size());
+            r.field_copies.clear();
+            r.other_binds.clear();
+        }
+        CHECK(planned > 0);
+        for (const auto& in : inputs) {
+            RewriteResult a = rewrite(*in, *fast);
+            RewriteResult b = rewrite(*in, one_by_one);
+            require_same_arena(a.material, b.material, std::string(name) + " " + in->source_path);
+            REQUIRE(a.form.state == b.form.state);
+            REQUIRE(a.rules_applied == b.rules_applied);
+        }
+    }
+    // A sum of two Surfaces binds all 11 fields of each child: two copies of 11.
+    auto mr = load_rule_set(rules_path_for_target("metallic_roughness"), sm, diag);
+    REQUIRE(mr);
+    auto it = std::find_if(mr->rules.begin(), mr->rules.end(), [](const Rule& r) { return r.name == "add-surface"; });
+    REQUIRE(it != mr->rules.end());
+    REQUIRE(it->field_copies.size() == 2);
+    CHECK(it->field_copies[0].count == 11);
+    CHECK(it->field_copies[1].count == 11);
+    CHECK(it->field_copies[1].child == 1);
+    CHECK(it->other_binds.empty());
+    // emission() -> Surface(emission = color(1)): every field but the two normals (the
+    // global N) is a constant, copied in; the program stores only the normals.
+    auto em = std::find_if(mr->rules.begin(), mr->rules.end(), [](const Rule& r) { return r.name == "emission"; });
+    REQUIRE(em != mr->rules.end());
+    REQUIRE(em->const_fields.size() == 11);
+    size_t consts = 0;
+    for (const Val& v : em->const_fields) consts += v.is_const;
+    CHECK(consts == 9);
+    CHECK(em->const_fields[6].c.v[0] == 1.0f);  // emission = color(1)
+    const TProgram& p = mr->rule_programs[size_t(em - mr->rules.begin())];
+    size_t stores = 0;
+    for (uint32_t k = 0; k < p.count; ++k) stores += mr->pcode[p.begin + k].op == POp::StoreField;
+    CHECK(stores == 2);
+}
+
+TEST_CASE("adding the null closure gives what Material::add gives: the other operand, nothing built") {
+    // The evaluator's TOp::Add returns the other operand for a null one instead of
+    // calling Material::add; that is the same term only for canonical closures, which
+    // every closure of an arena is: check them all, inputs and rewritten forms.
+    SourceManager sm;
+    Diagnostics diag(sm);
+    auto mr = load_rule_set(rules_path_for_target("metallic_roughness"), sm, diag);
+    REQUIRE(mr);
+    size_t checked = 0;
+    for (const std::string& path : sample_shaders()) {
+        SourceManager msm;
+        Diagnostics mdiag(msm);
+        auto in = load_shader_file(path, msm, mdiag);
+        if (!in || in->root == kNoTerm) continue;
+        RewriteResult r = rewrite(*in, *mr);
+        Material& m = r.material;
+        REQUIRE(check_invariants(m).empty());
+        const size_t n = m.size();
+        for (TermId id = 0; id < n; ++id) {
+            const Op op = m.term(id).op;
+            if (op != Op::Closure && op != Op::Scale && op != Op::Sum && op != Op::Layer) continue;
+            INFO(path << " term " << id);
+            REQUIRE(m.add(id, m.null_closure()) == id);
+            REQUIRE(m.add(m.null_closure(), id) == id);
+            REQUIRE(m.size() == n);
+            ++checked;
+        }
+    }
+    CHECK(checked > 1000);
 }
 
 TEST_CASE("the evaluator's constant cache gives the terms the arena's constructors give") {
