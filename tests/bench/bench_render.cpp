@@ -150,9 +150,12 @@ int main(int argc, char** argv) {
             packet_cpu = m.cpu;
             bool same = m.hash == first_hash;
             all_same = all_same && same;
-            std::printf("%-26s %3d %8.2f %8.2f %10.3f %10.3f %10.3f %10.3f %8.3f %8.3f %12.1f %12.1f %9.2f %016zx%s\n",
+            // A scene with no geometry has no Embree anchor: no ratio to print.
+            const std::string vs_embree =
+                embree.per_cpu_second > 0 ? fmt::format("{:8.3f}", rps_cpu / embree.per_cpu_second) : "     n/a";
+            std::printf("%-26s %3d %8.2f %8.2f %10.3f %10.3f %10.3f %10.3f %s %8.3f %12.1f %12.1f %9.2f %016zx%s\n",
                         name.c_str(), threads, m.wall, m.cpu, sps * 1e-6, rps * 1e-6, sps_cpu * 1e-6, rps_cpu * 1e-6,
-                        embree.per_cpu_second > 0 ? rps_cpu / embree.per_cpu_second : 0.0,
+                        vs_embree.c_str(),
                         sps_cpu / minimal.per_cpu_second, t_ref, t_mts,
                         t_mts > 0 ? t_ref / t_mts : 0.0, m.hash, same ? "" : " DIFFERS");
             std::fflush(stdout);
