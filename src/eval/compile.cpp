@@ -112,11 +112,7 @@ Val Compiler::triple_op(Opc op, std::initializer_list<Val> args, int nout, uint3
     int j = 0;
     for (const Val& a : args)
         for (int c = 0; c < 3; ++c) in.s[j++] = reg(a, c);
-    Val out;
-    out.nch = nout;
-    for (int c = 0; c < nout; ++c) out.r[c] = in.d[c] = temp();
-    if (nout == 1) out.r[1] = out.r[2] = out.r[0];
-    return out;
+    return outputs(in, nout);
 }
 
 const std::string& Compiler::str_arg(TermId call, size_t i, const char* what) {

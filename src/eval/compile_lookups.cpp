@@ -194,10 +194,7 @@ Val Compiler::noise(TermId id, const Term& t, const std::vector<Val>& a) {
     const int nch = is_triple(t.type) ? 3 : 1;
     p_.noise_ops.push_back({kind, dims, periodic, nch, gabor});
     in.aux = static_cast<uint32_t>(p_.noise_ops.size() - 1);
-    Val out;
-    out.nch = nch;
-    for (int c = 0; c < nch; ++c) out.r[c] = in.d[c] = temp();
-    if (nch == 1) out.r[1] = out.r[2] = out.r[0];
+    Val out = outputs(in, nch);
     code_.push_back(in);
     return out;
 }
@@ -264,10 +261,7 @@ Val Compiler::texture(TermId id, const Term& t, const std::vector<Val>& a, Fn fn
     in.aux = static_cast<uint32_t>(p_.texture_ops.size() - 1);
     tex_where_.push_back(where(t.loc));
     const int nch = p_.texture_ops.back().channels;
-    Val out;
-    out.nch = nch;
-    for (int c = 0; c < nch; ++c) out.r[c] = in.d[c] = temp();
-    if (nch == 1) out.r[1] = out.r[2] = out.r[0];
+    Val out = outputs(in, nch);
     code_.push_back(in);
     return out;
 }

@@ -56,6 +56,15 @@ private:
         return static_cast<uint32_t>(vregs_.size() - 1);
     }
     uint32_t temp() { return new_vreg(VKind::Temp); }
+    // nch fresh temporaries as the destinations of `in`, and the value they hold (a
+    // float is replicated into the three channel slots).
+    Val outputs(Instr& in, int nch) {
+        Val out;
+        out.nch = nch;
+        for (int c = 0; c < nch; ++c) out.r[c] = in.d[c] = temp();
+        if (nch == 1) out.r[1] = out.r[2] = out.r[0];
+        return out;
+    }
     uint32_t konst(float v) {
         uint32_t b;
         std::memcpy(&b, &v, 4);

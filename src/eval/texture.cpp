@@ -295,6 +295,21 @@ namespace {
     return bad;
 }
 
+// The loop of the lookups that go to OIIO one point at a time (texture3d, environment):
+// `lookup(i, nq, r)` fills r with nq <= 4 channels of point i; then the colour transform,
+// and the channels written out.
+template <class Lookup>
+bool lookup_per_point(size_t n, int nch, const ColorTransform* cc, float* const* out, Lookup&& lookup) {
+    float r[4] = {0, 0, 0, 0};
+    const int nq = std::min(nch, 4);
+    for (size_t i = 0; i < n; ++i) {
+        if (!lookup(i, nq, r)) return false;
+        if (cc && nq >= 3) cc->apply(r, 1, 4);
+        for (int c = 0; c < nq; ++c) out[c][i] = r[c];
+    }
+    return true;
+}
+
 }  // namespace
 
 // OIIO maps s to texel space as s * width - 0.5 (texturesys st_to_texel, in float)
@@ -361,18 +376,15 @@ bool TextureCache::lookup3d(int id, const TextureOptions& o, const ColorTransfor
     }
     OIIO::TextureOpt opt = make_opt(o);
     OIIO::TextureSystem::Perthread* thread = impl_->ts->get_perthread_info();
-    float r[4] = {0, 0, 0, 0};
-    const int nq = std::min(nch, 4);
     const Imath::V3f zero(0, 0, 0);
-    for (size_t i = 0; i < n; ++i) {
+    const bool ok = lookup_per_point(n, nch, cc, out, [&](size_t i, int nq, float* r) {
         if (lane) apply_lane(*lane, i, opt);
         const Imath::V3f p(P[0][i], P[1][i], P[2][i]);
-        if (!impl_->ts->texture3d(e.handle, thread, opt, p, zero, zero, zero, nq, r)) {
-            error = lookup_error(e.info.path, "texture3d");
-            return false;
-        }
-        if (cc && nq >= 3) cc->apply(r, 1, 4);
-        for (int c = 0; c < nq; ++c) out[c][i] = r[c];
+        return impl_->ts->texture3d(e.handle, thread, opt, p, zero, zero, zero, nq, r);
+    });
+    if (!ok) {
+        error = lookup_error(e.info.path, "texture3d");
+        return false;
     }
     impl_->filtered += n;
     return true;
@@ -388,17 +400,14 @@ bool TextureCache::environment(int id, const TextureOptions& o, const ColorTrans
     }
     OIIO::TextureOpt opt = make_opt(o);
     OIIO::TextureSystem::Perthread* thread = impl_->ts->get_perthread_info();
-    float r[4] = {0, 0, 0, 0};
-    const int nq = std::min(nch, 4);
     const Imath::V3f zero(0, 0, 0);
-    for (size_t i = 0; i < n; ++i) {
-        Imath::V3f d(R[0][i], R[1][i], R[2][i]);
-        if (!impl_->ts->environment(e.handle, thread, opt, d, zero, zero, nq, r)) {
-            error = lookup_error(e.info.path, "environment");
-            return false;
-        }
-        if (cc && nq >= 3) cc->apply(r, 1, 4);
-        for (int c = 0; c < nq; ++c) out[c][i] = r[c];
+    const bool ok = lookup_per_point(n, nch, cc, out, [&](size_t i, int nq, float* r) {
+        const Imath::V3f d(R[0][i], R[1][i], R[2][i]);
+        return impl_->ts->environment(e.handle, thread, opt, d, zero, zero, nq, r);
+    });
+    if (!ok) {
+        error = lookup_error(e.info.path, "environment");
+        return false;
     }
     impl_->filtered += n;
     return true;
