@@ -5,7 +5,9 @@
 
 #include <array>
 #include <filesystem>
+#include <cmath>
 #include <memory>
+#include <random>
 #include <span>
 #include <string>
 #include <vector>
@@ -64,6 +66,34 @@ inline Outputs run_roots(const Material& m, std::vector<TermId> roots, const eva
                          const eval::CompileOptions& opt = {}) {
     eval::Program p = eval::Program::compile(m, roots, opt);
     return run_roots(p, in);
+}
+
+// Range, mean and standard deviation of a noise function over random points of
+// [-width, width]^4: the sweep the noise and gabor range tests share.
+struct RangeStats {
+    float lo = 1e30f, hi = -1e30f;
+    double sum = 0, sum2 = 0;
+    size_t n = 0;
+    void add(float x) {
+        lo = std::min(lo, x), hi = std::max(hi, x);
+        sum += x, sum2 += double(x) * x;
+        ++n;
+    }
+    double mean() const { return sum / double(n); }
+    double sd() const { return std::sqrt(std::max(0.0, sum2 / double(n) - mean() * mean())); }
+};
+
+// f(const float p[4]) -> float, at n points drawn by a std::mt19937 seeded with seed.
+template <class F>
+RangeStats sample_range(F&& f, size_t n, float width, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> d(-width, width);
+    RangeStats r;
+    for (size_t i = 0; i < n; ++i) {
+        const float p[4] = {d(rng), d(rng), d(rng), d(rng)};
+        r.add(f(p));
+    }
+    return r;
 }
 
 }  // namespace cl::test

@@ -42,30 +42,20 @@ double correlation(const GaborOptions& o, const float shift[3], int samples, uin
 }  // namespace
 
 TEST_CASE("gabor noise stays in [-1, 1] with zero mean and a used range", "[eval][noise][gabor]") {
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<float> d(-50.0f, 50.0f);
     for (int dims = 1; dims <= 3; ++dims)
         for (int mode = 0; mode <= 2; ++mode) {
             INFO("dims " << dims << ", anisotropic " << mode);
             GaborOptions o;
             o.anisotropic = mode;
             o.direction[0] = 1.5f, o.direction[1] = 0.5f;
-            double sum = 0, sum2 = 0;
-            float lo = 1, hi = -1;
-            const int n = 3000;
-            for (int i = 0; i < n; ++i) {
-                float p[3] = {d(rng), d(rng), d(rng)};
-                const float g = gabor1(o, dims, p, nullptr, false, 0);
-                lo = std::min(lo, g), hi = std::max(hi, g);
-                sum += g, sum2 += double(g) * g;
-            }
-            const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
-            CHECK(lo >= -1.0f);
-            CHECK(hi <= 1.0f);
-            CHECK(std::fabs(mean) < 0.03);
+            const test::RangeStats r = test::sample_range(
+                [&](const float* p) { return gabor1(o, dims, p, nullptr, false, 0); }, 3000, 50.0f, 5);
+            CHECK(r.lo >= -1.0f);
+            CHECK(r.hi <= 1.0f);
+            CHECK(std::fabs(r.mean()) < 0.03);
             // OSL's scale puts about three standard deviations at +-0.5: sd near 1/6.
-            CHECK(sd > 0.08);
-            CHECK(sd < 0.4);
+            CHECK(r.sd() > 0.08);
+            CHECK(r.sd() < 0.4);
         }
 }
 
@@ -162,4 +152,20 @@ TEST_CASE("noise(\"gabor\", ...) in a shader passes its options, parameters incl
         for (uint32_t c = 0; c < 3; ++c) REQUIRE(out[1][c][i] == gabor1(GaborOptions{}, 2, uv, nullptr, false, c));
         REQUIRE(out[2][0][i] == gabor1(GaborOptions{}, 3, p, per, true, 0));
     }
+}
+
+TEST_CASE("a gabor option that varies over the surface is an error at the option", "[eval][noise][gabor]") {
+    // The kernel set-up (bandwidth, impulse count, frequency) is per call, not per point.
+    const char* src = R"(shader g(output float f = 0) {
+    f = noise("gabor", P, "bandwidth", 1 + u);
+})";
+    SourceManager sm;
+    Diagnostics diag(sm);
+    auto m = load_shader_source("g.osl", src, sm, diag);
+    INFO(diag.format_all());
+    REQUIRE(m);
+    std::vector<TermId> roots = {m->outputs[0].value};
+    REQUIRE_THROWS_WITH(Program::compile(*m, roots, {}),
+                        Catch::Contains("g.osl:2:") && Catch::Contains("error: noise option 'bandwidth' needs a "
+                                                                       "constant number (a value the same at every"));
 }

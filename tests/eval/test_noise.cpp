@@ -16,29 +16,13 @@ using namespace cl::eval;
 
 namespace {
 
-struct Range {
-    float lo = 1e30f, hi = -1e30f;
-    double sum = 0;
-    size_t n = 0;
-    void add(float x) {
-        lo = std::min(lo, x), hi = std::max(hi, x);
-        sum += x;
-        ++n;
-    }
-    double mean() const { return sum / double(n); }
-};
+using Range = test::RangeStats;
 
 // Cell noise over +-50 has only 100 cells in 1D, so its mean needs a wider domain.
 Range sample(NoiseKind k, int dims, uint32_t seed = 0, size_t n = 40000) {
-    std::mt19937 rng(1234 + dims);
     const float w = k == NoiseKind::Cell ? 50000.0f : 50.0f;
-    std::uniform_real_distribution<float> d(-w, w);
-    Range r;
-    for (size_t i = 0; i < n; ++i) {
-        float p[4] = {d(rng), d(rng), d(rng), d(rng)};
-        r.add(noise1(k, dims, p, nullptr, false, seed));
-    }
-    return r;
+    return test::sample_range([&](const float* p) { return noise1(k, dims, p, nullptr, false, seed); }, n, w,
+                              uint32_t(1234 + dims));
 }
 
 }  // namespace

@@ -77,6 +77,45 @@ TEST_CASE("texture3d() reads a 2-D file as one slice, point-sampled, with wrap m
     CHECK(s.cache.filtered_lanes() == 8);  // never the direct texel path
 }
 
+TEST_CASE("texture3d() reads an OpenVDB volume in its world space, closest and trilinear", "[eval][texture]") {
+    // The fixture and how it is made: tests/eval/data/make_volume_fixture.cpp. Voxel
+    // (i, j, k) is centred at world (i, j, k) / 8 and holds (i + 10 j + 100 k, k, 1 + i^2).
+    const std::string dir = std::string(CL_TEST_DATA) + "/eval/data", path = dir + "/volume_ramp.vdb";
+    Setup s;
+    s.opt.texture_roots = {dir};
+    TermId P = s.m.global(GlobalId::P), name = s.m.const_string(path), interp = s.m.const_string("interp");
+    TermId linear = s.call(Fn::Texture3d, {name, P, interp, s.m.const_string("linear")});
+    TermId closest = s.call(Fn::Texture3d, {name, P, interp, s.m.const_string("closest")});
+    // Points inside the hull of the voxel centres, [0, 7/8]^3, from a fixed sequence,
+    // plus the centres of three voxels.
+    std::vector<float> x, y, z;
+    uint32_t state = 12345;
+    auto next = [&] { state = state * 1664525u + 1013904223u; return float(state >> 8) / float(1u << 24) * 0.875f; };
+    for (int i = 0; i < 64; ++i) x.push_back(next()), y.push_back(next()), z.push_back(next());
+    const int centres[3][3] = {{0, 0, 0}, {3, 5, 6}, {7, 2, 1}};
+    for (const auto& c : centres) x.push_back(c[0] / 8.0f), y.push_back(c[1] / 8.0f), z.push_back(c[2] / 8.0f);
+    Inputs in;
+    in.n = x.size(), in.P[0] = x.data(), in.P[1] = y.data(), in.P[2] = z.data();
+    auto out = test::run_roots(s.m, {linear, closest}, in, s.opt);
+    for (size_t i = 0; i < in.n; ++i) {
+        INFO("point " << i << " at " << x[i] << ", " << y[i] << ", " << z[i]);
+        // Trilinear interpolation reproduces a linear field: in index space, 8 P.
+        CHECK(out[0][0][i] == Approx(8 * (x[i] + 10 * y[i] + 100 * z[i])).margin(2e-3));
+        CHECK(out[0][1][i] == Approx(8 * z[i]).margin(1e-4));
+        // Closest returns the voxel whose centre is nearest: exact values.
+        const float ci = std::floor(8 * x[i] + 0.5f), cj = std::floor(8 * y[i] + 0.5f), ck = std::floor(8 * z[i] + 0.5f);
+        if (std::fabs(8 * x[i] - ci) > 0.49f || std::fabs(8 * y[i] - cj) > 0.49f || std::fabs(8 * z[i] - ck) > 0.49f)
+            continue;  // too near a voxel boundary for "nearest" to be unambiguous in float
+        CHECK(out[1][0][i] == ci + 10 * cj + 100 * ck);
+        CHECK(out[1][1][i] == ck);
+        CHECK(out[1][2][i] == 1 + ci * ci);
+    }
+    // The square is not linear: between centres trilinear lies above it (a chord).
+    size_t above_square = 0;
+    for (size_t i = 0; i < 64; ++i) above_square += out[0][2][i] > 1 + 64 * x[i] * x[i] + 1e-3f;
+    CHECK(above_square > 32);
+}
+
 TEST_CASE("texture3d() errors name the call: missing file, no point", "[eval][texture]") {
     Setup s;
     SourceLoc at{1, 5, 12};
