@@ -68,6 +68,29 @@ inline Outputs run_roots(const Material& m, std::vector<TermId> roots, const eva
     return run_roots(p, in);
 }
 
+// Random lanes for u, v, P, N and I, uniform in [lo, hi] and drawn in that order from a
+// std::mt19937 seeded with seed, with `in` pointing at them: the set-up the lane tests
+// share. Not copyable: `in` points into the members.
+struct RandomLanes {
+    std::vector<float> u, v, P[3], N[3], I[3];
+    eval::Inputs in;
+    RandomLanes(size_t n, uint32_t seed, float lo, float hi) {
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<float> d(lo, hi);
+        auto fill = [&](std::vector<float>& x) {
+            x.resize(n);
+            for (float& f : x) f = d(rng);
+        };
+        fill(u), fill(v);
+        for (auto* t : {P, N, I})
+            for (int c = 0; c < 3; ++c) fill(t[c]);
+        in.n = n, in.u = u.data(), in.v = v.data();
+        for (int c = 0; c < 3; ++c) in.P[c] = P[c].data(), in.N[c] = N[c].data(), in.I[c] = I[c].data();
+    }
+    RandomLanes(const RandomLanes&) = delete;
+    RandomLanes& operator=(const RandomLanes&) = delete;
+};
+
 // Range, mean and standard deviation of a noise function over random points of
 // [-width, width]^4: the sweep the noise and gabor range tests share.
 struct RangeStats {

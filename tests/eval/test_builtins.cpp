@@ -12,6 +12,7 @@
 
 #include "algebra/material.h"
 #include "eval/evaluator.h"
+#include "eval_test_util.h"
 
 using namespace cl;
 using namespace cl::eval;
@@ -20,27 +21,13 @@ namespace {
 
 constexpr size_t kN = 700;  // not a multiple of the batch size: the tail is exercised
 
-struct Points {
-    std::vector<float> u, v, P[3], N[3], I[3];
-    Inputs in;
-    explicit Points(uint32_t seed, float lo = -2.5f, float hi = 2.5f) {
-        std::mt19937 rng(seed);
-        std::uniform_real_distribution<float> d(lo, hi);
-        auto fill = [&](std::vector<float>& x) {
-            x.resize(kN);
-            for (float& f : x) f = d(rng);
-        };
-        fill(u), fill(v);
-        for (int c = 0; c < 3; ++c) fill(P[c]), fill(N[c]), fill(I[c]);
+struct Points : test::RandomLanes {
+    explicit Points(uint32_t seed, float lo = -2.5f, float hi = 2.5f) : RandomLanes(kN, seed, lo, hi) {
         // A few exact special values: zeros, integers, halves, equal pairs.
         for (size_t i = 0; i < 40; ++i) {
             u[i] = float(int(i % 7) - 3) * 0.5f;
             v[i] = (i % 3 == 0) ? u[i] : float(int(i % 5) - 2);
         }
-        in.n = kN;
-        in.u = u.data();
-        in.v = v.data();
-        for (int c = 0; c < 3; ++c) in.P[c] = P[c].data(), in.N[c] = N[c].data(), in.I[c] = I[c].data();
     }
     // Scalar argument j at point i: u, v, P.x, P.y, P.z.
     float arg(int j, size_t i) const {

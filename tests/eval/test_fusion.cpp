@@ -20,16 +20,10 @@ namespace {
 
 constexpr size_t kN = 700;  // three batches, the last one partial
 
-struct Lanes {
-    std::vector<float> u, v, px;
-    Inputs in;
-    explicit Lanes(uint32_t seed) {
-        std::mt19937 rng(seed);
-        std::uniform_real_distribution<float> d(-3.0f, 3.0f);
-        u.resize(kN), v.resize(kN), px.resize(kN);
-        for (size_t i = 0; i < kN; ++i) u[i] = d(rng), v[i] = d(rng), px[i] = d(rng);
-        in.n = kN, in.u = u.data(), in.v = v.data(), in.P[0] = px.data();
-    }
+// u, v and P.x (px) are the operands of these tests.
+struct Lanes : test::RandomLanes {
+    std::vector<float>& px = P[0];
+    explicit Lanes(uint32_t seed) : RandomLanes(kN, seed, -3.0f, 3.0f) {}
 };
 
 bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }

@@ -79,20 +79,10 @@ std::array<double, 3> ref_normal(const M4& m, const double n[3]) {
     return o;
 }
 
-struct Fixture {
-    std::vector<float> P[3], u;
-    Inputs in;
-    Fixture() {
-        std::mt19937 rng(5);
-        std::uniform_real_distribution<float> d(-3.0f, 3.0f);
-        for (auto& c : P) {
-            c.resize(kN);
-            for (float& x : c) x = d(rng);
-        }
-        u.resize(kN);
-        for (float& x : u) x = d(rng);
-        in.n = kN, in.u = u.data();
-        for (int c = 0; c < 3; ++c) in.P[c] = in.N[c] = in.Ng[c] = in.I[c] = P[c].data();
+// P and u at random; N, Ng and I read P's lanes.
+struct Fixture : test::RandomLanes {
+    Fixture() : RandomLanes(kN, 5, -3.0f, 3.0f) {
+        for (int c = 0; c < 3; ++c) in.N[c] = in.Ng[c] = in.I[c] = P[c].data();
     }
 };
 
