@@ -472,7 +472,7 @@ TermId Material::mix(TermId a, TermId b, TermId t, SourceLoc loc) {
 // ---- strings and declarations ------------------------------------------------
 
 uint32_t Material::intern_string(std::string_view s) {
-    auto it = string_ids_.find(std::string(s));
+    auto it = string_ids_.find(s);
     if (it != string_ids_.end()) return it->second;
     uint32_t id = static_cast<uint32_t>(strings_.size());
     strings_.emplace_back(s);

@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <span>
 #include <string>
@@ -157,8 +158,14 @@ private:
     // Open-addressing hash set of term ids (kNoTerm = empty), sized to a power of two.
     std::vector<Slot> table_;
     size_t table_count_ = 0;
-    std::vector<std::string> strings_;
-    std::unordered_map<std::string, uint32_t> string_ids_;
+    // Looked up by string_view without building a std::string: a rewrite interns its
+    // rule set's string constants (e.g. "ggx") into every material it rewrites.
+    struct StringHash {
+        using is_transparent = void;
+        size_t operator()(std::string_view s) const { return std::hash<std::string_view>{}(s); }
+    };
+    GrowableVector<std::string> strings_;
+    std::unordered_map<std::string, uint32_t, StringHash, std::equal_to<>> string_ids_;
     std::vector<ClosureDecl> opaque_;
     TermId null_ = kNoTerm;
 };

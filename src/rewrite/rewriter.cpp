@@ -14,12 +14,11 @@ namespace {
 
 constexpr uint16_t kNoState = 0xffff;
 constexpr uint16_t kReached = 0xfffe;  // found by the reachability walk, not yet visited
-constexpr size_t kMaxSlots = 64;
 
 // Per-thread scratch reused across materials: after warm-up a rewrite allocates only
 // what the arena itself grows by. Nothing in it survives from one rewrite to the next
-// but capacity: run() resets the entries the previous pass set, and the memo's stamps
-// expire by themselves.
+// but capacity and the rule sets' constants in the memo's value files: run() resets the
+// entries the previous pass set, and the memo's stamps expire by themselves.
 struct Scratch {
     std::vector<uint16_t> state;   // per term id: kNoState outside a pass's closure terms
     std::vector<uint32_t> fbeg;    // per term id: offset into fields
@@ -29,7 +28,6 @@ struct Scratch {
     // buffer only grows). Values, not terms: a constant field is interned only if
     // the realisation or a non-constant operation needs it.
     std::vector<Val> fields;
-    std::vector<Val> slots;        // the bindings of the rule being tried
     std::vector<TermId> consts;
     std::vector<double> option_values;
     TemplateMemo memo;
@@ -49,16 +47,13 @@ public:
           opt_(opt),
           s_(prepare(s, rs, opt)),
           ev_(m, rs, s.consts.data(), s.option_values.data(), s.memo),
-          slots_(s_.slots.data()) {
-        ev_.set_slots(slots_);
-    }
+          slots_(ev_.slots()) {}
 
     static Scratch& prepare(Scratch& s, const RuleSet& rs, const RewriteOptions& opt) {
         // Every entry is kNoTerm between passes: reset what the last pass set.
         for (uint32_t i : s.memo.consts_set()) s.consts[i] = kNoTerm;
         s.memo.consts_set().clear();
         if (s.consts.size() < rs.consts.size()) s.consts.resize(rs.consts.size(), kNoTerm);
-        s.slots.resize(kMaxSlots);
         s.option_values.resize(rs.options.size());
         for (size_t i = 0; i < rs.options.size(); ++i) s.option_values[i] = rs.options[i].value;
         for (auto& [name, value] : opt.overrides) {
@@ -118,12 +113,10 @@ public:
     TermId realise(TermId id) {
         Operand o = operand(id);
         const NormalForm& nf = rs_.states[o.state];
-        // The realisation's slot i is field i: the fields are its slots as they lie.
-        ev_.set_slots(s_.fields.data() + o.fbeg);
+        // The realisation's slot i is field i. The rules are done: their slots are free.
+        ev_.load_slots(s_.fields.data() + o.fbeg, nf.fields.size());
         s_.memo.begin_application();
-        TermId r = ev_.eval(nf.realise_tmpl);
-        ev_.set_slots(slots_);
-        return r;
+        return ev_.eval(nf.realise_tmpl);
     }
 
     std::vector<std::string> approximated;
@@ -211,7 +204,7 @@ private:
             if (!r.const_fields.empty())
                 std::memcpy(static_cast<void*>(fields), r.const_fields.data(), nf * sizeof(Val));
             const TProgram& p = rs_.rule_programs[rule];
-            if (p.count && !ev_.run_rule(p, slots_, fields)) {
+            if (p.count && !ev_.run_rule(p, fields)) {
                 nfields_ = out.fbeg;
                 return false;
             }
@@ -326,8 +319,10 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
         const NormalForm& nf = rs.states[o.state];
         form.state = o.state;
         form.name = nf.name;
-        form.fields.reserve(nf.fields.size());
-        for (size_t i = 0; i < nf.fields.size(); ++i) form.fields.emplace_back(nf.fields[i].name, pass.field_term(o, i));
+        // Sized once and filled in place: emplace_back re-reads both sizes per field.
+        const size_t n = nf.fields.size();
+        form.fields.resize(n);
+        for (size_t i = 0; i < n; ++i) form.fields[i] = {nf.fields[i].name, pass.field_term(o, i)};
         m.root = pass.realise(old_root);
         for (ShaderOutput& out : m.outputs)
             if (out.value == old_root) out.value = m.root;

@@ -2,6 +2,7 @@
 // tables (the parts are in compile_*.cpp and rule_tables.cpp).
 #include "rewrite/rule_compiler.h"
 
+#include <algorithm>
 #include <unordered_map>
 
 #include "rewrite/compiler.h"
@@ -49,6 +50,14 @@ bool compile_rules(const ast::File& f, RuleSet& rs, Diagnostics& diag, bool opti
         if (!c.function_used(fn.name)) diag.warning(fn.loc, "function '{}' is never used", fn.name);
     if (rs.rules.size() > 65535) diag.error(f.target_loc, "more than 65535 rules");
     if (diag.error_count() != errors) return false;
+    // The slots a rewrite needs: each rule's bindings and where-bindings, and each
+    // realisation's fields.
+    for (const Rule& r : rs.rules) {
+        rs.pslots = std::max<uint32_t>(rs.pslots, r.nslots);
+        for (const Binding& b : r.binds) rs.pslots = std::max<uint32_t>(rs.pslots, b.slot + 1u);
+        for (auto& w : r.wheres) rs.pslots = std::max<uint32_t>(rs.pslots, w.first + 1u);
+    }
+    for (const NormalForm& nf : rs.states) rs.pslots = std::max<uint32_t>(rs.pslots, uint32_t(nf.fields.size()));
     if (optimise) {
         detail::optimise_templates(rs);
         detail::plan_bindings(rs);

@@ -78,8 +78,11 @@ struct Val {
     FoldValue c;          // the value when is_const (type, broadcast scalars)
 };
 
-// An operand names a register, a slot or a numeric constant: the bank in the top two
-// bits, the index in the others. Slots and constants are read where they lie.
+// While a program is built, an operand names a register, a slot or a numeric constant:
+// the bank in the top two bits, the index in the others. Once built, every operand is
+// relocated to one flat index into the evaluator's value file, which holds the
+// registers, then the slots, then the constants (RuleSet::file_slots/file_consts), so
+// that reading one costs one indexed load instead of a bank look-up.
 constexpr uint16_t kOperandRegister = 0, kOperandSlot = 1, kOperandConst = 2;
 constexpr uint16_t kOperandIndexBits = 14;
 constexpr uint16_t operand(uint16_t bank, uint32_t index) { return uint16_t((bank << kOperandIndexBits) | index); }
@@ -99,11 +102,12 @@ enum class POp : uint8_t {
     Move,     // dst = src[0]
     // Only in a rule's program (RuleSet::rule_programs):
     Walk,        // dst = the walk's value of template node a (a part that is not pure)
-    StoreSlot,   // where-binding: slot a = src[0], canonical
+    StoreSlot,   // where-binding: slot a = src[0], canonical (n = 1: src[0] is a slot,
+                 // canonical already)
     Guard,       // ends the program as failed unless src[0] passes (a: 1 for `maybe`)
-    StoreField,  // field a of the result = src[0], canonical
+    StoreField,  // field a of the result = src[0], canonical (n as for StoreSlot)
 };
-// dst is a register; src are operands.
+// dst is a register; src are operands (Branch: src[1] is an index into pselects).
 
 struct PInstr {
     POp op = POp::Move;
@@ -256,6 +260,16 @@ public:
     std::vector<PSelect> pselects;
     std::vector<Val> pconsts;  // the numeric constants as the evaluator folds them
     uint32_t pregisters = 0;         // the most registers a program uses
+    // The slots the evaluator provides: the most any rule binds or any normal form
+    // has fields (a realisation's slots are its fields), at least 64.
+    uint32_t pslots = 64;
+    // Identifies pconsts and the operand layout for the evaluator's value file: set
+    // anew by every build of the programs (0: none built). A copy of the rule set keeps
+    // it, with the same constants; whoever changes pconsts must build the programs again.
+    uint64_t program_id = 0;
+    uint32_t file_slots() const { return pregisters; }            // first slot of the value file
+    uint32_t file_consts() const { return pregisters + pslots; }  // first constant
+    size_t file_size() const { return size_t(file_consts()) + pconsts.size(); }
     // One program per rule (count 0 and no Rule::const_fields: none, the templates
     // run one by one): its where-bindings, guards and fields in try_rule's order, so
     // that a sub-expression they share is computed once per application.

@@ -77,6 +77,34 @@ bool fold_lanewise(Fn fn, Type t, std::span<const FoldValue> args, FoldValue& ou
     return true;
 }
 
+bool comparison(Fn fn) {
+    switch (fn) {
+        case Fn::Eq: case Fn::Ne: case Fn::Lt: case Fn::Le: case Fn::Gt: case Fn::Ge: return true;
+        default: return false;
+    }
+}
+
+// fold_value's comparison (every component of triples), with fold_builtin's refusal of
+// strings and NaN/Inf, without its dispatch: the rules compare on every blend of
+// normals. test_template_optimise.cpp checks it against fold_builtin, bit for bit.
+bool fold_comparison(Fn fn, Type t, const FoldValue& x, const FoldValue& y, FoldValue& out) {
+    if (x.type == Type::String || y.type == Type::String) return false;
+    const Fn per = fn == Fn::Ne ? Fn::Eq : fn;
+    const int m = is_triple(x.type) || is_triple(y.type) ? 3 : 1;
+    float c[3];
+    for (int l = 0; l < m; ++l) {
+        const float a[2] = {x.v[l], y.v[l]};
+        if (!k::scalar(per, a, 2, false, c[l])) return false;
+    }
+    float r = m == 3 ? k::all3(c[0], c[1], c[2]) : c[0];
+    if (fn == Fn::Ne) r = k::not_(r);
+    if (!std::isfinite(r)) return false;
+    out.type = t;
+    out.v[0] = out.v[1] = out.v[2] = r;
+    out = normalised(out);
+    return true;
+}
+
 }  // namespace
 
 bool same_value(const Val& a, const Val& b) {
@@ -87,6 +115,7 @@ bool same_value(const Val& a, const Val& b) {
 
 bool fold_call(Fn fn, Type t, std::span<const FoldValue> args, FoldValue& out) {
     if (t != Type::Int && lanewise(fn)) return fold_lanewise(fn, t, args, out);
+    if (args.size() == 2 && comparison(fn)) return fold_comparison(fn, t, args[0], args[1], out);
     if (args.empty() || args.size() > kMaxFoldArgs || !builtin_info(fn).foldable) return false;
     if (!fold_builtin(fn, t, args, out)) return false;
     out.type = t;
@@ -120,16 +149,26 @@ void TemplateMemo::begin_pass(size_t nodes) {
     app_ = next();
 }
 
-uint32_t TemplateMemo::next() {
-    if (++clock_ == 0) {
-        // The clock wrapped: forget every entry (re-evaluation gives the same values).
-        std::fill(stamp_.begin(), stamp_.end(), 0);
-        for (ConstEntry& e : const_cache_) e.stamp = 0;
-        clock_ = 1;
-        pass_ = ++clock_;
-        return ++clock_;
-    }
-    return clock_;
+Val* TemplateMemo::file(const RuleSet& rs) {
+    const size_t n = rs.file_size();
+    if (rs.program_id != 0)
+        for (File& f : files_)
+            if (f.id == rs.program_id && f.values.size() >= n) return f.values.data();
+    File& f = files_[next_file_];
+    next_file_ = (next_file_ + 1) % kFiles;
+    if (f.values.size() < n) f.values.resize(n);
+    std::copy(rs.pconsts.begin(), rs.pconsts.end(), f.values.begin() + rs.file_consts());
+    f.id = rs.program_id;
+    return f.values.data();
+}
+
+uint32_t TemplateMemo::wrap() {
+    // The clock wrapped: forget every entry (re-evaluation gives the same values).
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    for (ConstEntry& e : const_cache_) e.stamp = 0;
+    clock_ = 1;
+    pass_ = ++clock_;
+    return ++clock_;
 }
 
 TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, const double* option_values,
@@ -141,7 +180,9 @@ TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, 
       memo_(memo),
       programs_(rs.tprogram.data()),
       nprograms_(rs.tprogram.size()),
-      regs_(memo.registers(rs.pregisters)) {
+      file_(memo.file(rs)),
+      slots_(file_ + rs.file_slots()),
+      file_slots_(rs.file_slots()) {
     std::fill(std::begin(globals_), std::end(globals_), kNoTerm);
 }
 
@@ -150,10 +191,10 @@ namespace {
 // One lane-wise fold of N constants, as fold_lanewise does it for a float or triple
 // result: the lanes of the result type, scalars broadcast, no NaN or Inf.
 template <size_t N, class F>
-inline bool fold_lanes(const PInstr& in, const Val* const* bank, Val& d, F f) {
+inline bool fold_lanes(const PInstr& in, const Val* file, Val& d, F f) {
     const Val* a[N];
     for (size_t i = 0; i < N; ++i) {
-        a[i] = &bank[in.src[i] >> kOperandIndexBits][in.src[i] & ((1u << kOperandIndexBits) - 1)];
+        a[i] = &file[in.src[i]];
         if (!a[i]->is_const) return false;
     }
     const Type t = in.type;
@@ -201,17 +242,16 @@ inline bool fold_luminance(const Val& a, Val& d) {
 // on a varying condition is built by the walk itself, at the point where the walk
 // builds it (its condition, computed again, finds the terms the program built).
 Val TemplateEval::run(const TProgram& p) {
-    exec(p, nullptr, nullptr);
-    const Val* bank[3] = {regs_, slots_, rs_.pconsts.data()};
-    return bank[p.result >> kOperandIndexBits][p.result & ((1u << kOperandIndexBits) - 1)];
+    exec(p, nullptr);
+    return file_[p.result];
 }
 
-bool TemplateEval::exec(const TProgram& p, Val* slots, Val* fields) {
+bool TemplateEval::exec(const TProgram& p, Val* fields) {
     const PInstr* code = rs_.pcode.data() + p.begin;
-    Val* r = regs_;
-    // The banks of the operands, in the order of kOperandRegister, Slot and Const.
-    const Val* bank[3] = {r, slots_, rs_.pconsts.data()};
-    auto opnd = [&](uint16_t x) -> const Val& { return bank[x >> kOperandIndexBits][x & ((1u << kOperandIndexBits) - 1)]; };
+    // Registers come first in the value file: a register's operand is its index.
+    Val* const r = file_;
+    Val* const slots = slots_;
+    auto opnd = [r](uint16_t x) -> const Val& { return r[x]; };
     // A pointer, not an index, to the next instruction: one add per step.
     const PInstr* const end = code + p.count;
     for (const PInstr* next = code; next != end;) {
@@ -228,13 +268,13 @@ bool TemplateEval::exec(const TProgram& p, Val* slots, Val* fields) {
                 r[in.dst] = of_term(g);
                 break;
             }
-            case POp::Call: run_call(in, bank); break;
+            case POp::Call: run_call(in); break;
 // The kernel goes in as a lambda, not a function pointer: each fold then has its own
 // instantiation of fold_lanes, with the kernel inlined (one shared instantiation per
 // arity called the kernels indirectly, once per lane).
 #define CL_FOLD(OP, N, KERNEL)                                                                              \
     case POp::OP:                                                                                           \
-        if (!fold_lanes<N>(in, bank, r[in.dst], [](auto... x) { return KERNEL(x...); })) run_call(in, bank); \
+        if (!fold_lanes<N>(in, r, r[in.dst], [](auto... x) { return KERNEL(x...); })) run_call(in); \
         break;
             CL_FOLD(Add, 2, k::add)
             CL_FOLD(Sub, 2, k::sub)
@@ -249,7 +289,7 @@ bool TemplateEval::exec(const TProgram& p, Val* slots, Val* fields) {
             CL_FOLD(Mix, 3, k::mix)
 #undef CL_FOLD
             case POp::Luminance:
-                if (!fold_luminance(opnd(in.src[0]), r[in.dst])) run_call(in, bank);
+                if (!fold_luminance(opnd(in.src[0]), r[in.dst])) run_call(in);
                 break;
             case POp::Convert: {
                 const Val& x = opnd(in.src[0]);
@@ -266,7 +306,7 @@ bool TemplateEval::exec(const TProgram& p, Val* slots, Val* fields) {
                         break;
                     }
                 }
-                TermId id = operand_term(in.src[0], bank);
+                TermId id = operand_term(in.src[0]);
                 r[in.dst] = of_term(m_.convert(id, in.type));
                 break;
             }
@@ -302,7 +342,7 @@ bool TemplateEval::exec(const TProgram& p, Val* slots, Val* fields) {
             // where-binding): only computed values need their zeros cleared.
             case POp::StoreSlot: {
                 const Val& v = opnd(in.src[0]);
-                slots[in.a] = (in.src[0] >> kOperandIndexBits) == kOperandSlot ? v : canonical(v);
+                slots[in.a] = in.n ? v : canonical(v);
                 break;
             }
             case POp::Guard: {
@@ -312,7 +352,7 @@ bool TemplateEval::exec(const TProgram& p, Val* slots, Val* fields) {
             }
             case POp::StoreField: {
                 const Val& v = opnd(in.src[0]);
-                fields[in.a] = (in.src[0] >> kOperandIndexBits) == kOperandSlot ? v : canonical(v);
+                fields[in.a] = in.n ? v : canonical(v);
                 break;
             }
             // The program builder emits only the operations above: no range check.
@@ -322,25 +362,23 @@ bool TemplateEval::exec(const TProgram& p, Val* slots, Val* fields) {
     return true;
 }
 
-TermId TemplateEval::operand_term(uint16_t x, const Val* const* bank) {
-    const uint32_t i = x & ((1u << kOperandIndexBits) - 1);
+TermId TemplateEval::operand_term(uint16_t x) {
     // A register keeps its term, as the memo keeps a node's; slots and constants are
     // read-only here, and interning them again finds the same term.
-    if ((x >> kOperandIndexBits) == kOperandRegister) {
-        Val& v = regs_[i];
+    Val& v = file_[x];
+    if (x < file_slots_) {
         if (v.id == kNoTerm) v.id = term(v);
         return v.id;
     }
-    const Val& v = bank[x >> kOperandIndexBits][i];
     return v.id != kNoTerm ? v.id : term(v);
 }
 
-void TemplateEval::run_call(const PInstr& in, const Val* const* bank) {
+void TemplateEval::run_call(const PInstr& in) {
     const size_t n = in.n;
     bool all_const = true;
     FoldValue a[3];
     for (size_t i = 0; i < n; ++i) {
-        const Val& x = bank[in.src[i] >> kOperandIndexBits][in.src[i] & ((1u << kOperandIndexBits) - 1)];
+        const Val& x = file_[in.src[i]];
         all_const = all_const && x.is_const;
         a[i] = x.c;
     }
@@ -349,13 +387,13 @@ void TemplateEval::run_call(const PInstr& in, const Val* const* bank) {
         Val v;
         v.is_const = true;
         if (fold_call(fn, in.type, std::span<const FoldValue>(a, n), v.c)) {
-            regs_[in.dst] = v;
+            file_[in.dst] = v;
             return;
         }
     }
     TermId ids[3];
-    for (size_t i = 0; i < n; ++i) ids[i] = operand_term(in.src[i], bank);
-    regs_[in.dst] = make_call(fn, in.type, ids, n);
+    for (size_t i = 0; i < n; ++i) ids[i] = operand_term(in.src[i]);
+    file_[in.dst] = make_call(fn, in.type, ids, n);
 }
 
 Val TemplateEval::make_call(Fn fn, Type t, const TermId* ids, size_t n) {
@@ -372,9 +410,15 @@ Val TemplateEval::of_term(TermId t) const {
     r.id = t;
     const Term& x = m_.term(t);
     if (x.op == Op::Const && (is_numeric(x.type))) {
+        // Material::const_value, inline: every closure argument a rule binds comes here.
         r.is_const = true;
         r.c.type = x.type;
-        m_.const_value(t, r.c.v);
+        if (x.type == Type::Int) {
+            r.c.v[0] = r.c.v[1] = r.c.v[2] = static_cast<float>(x.ival);
+        } else {
+            const bool triple = is_triple(x.type);
+            for (int i = 0; i < 3; ++i) r.c.v[i] = x.f[triple ? i : 0];
+        }
     }
     return r;
 }

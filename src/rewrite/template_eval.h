@@ -14,6 +14,7 @@
 // value of a shared node for one application, and of a slot-free one for a whole pass.
 // Re-evaluating such a node would re-intern the same terms in the same order, so the
 // memo changes the time, never the arena.
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <span>
@@ -71,11 +72,11 @@ public:
     // Starts one rule application (or realisation): new slot values.
     void begin_application() { app_ = next(); }
 
-    // Room for the registers of the rule set's programs.
-    Val* registers(size_t n) {
-        if (regs_.size() < n) regs_.resize(n);
-        return regs_.data();
-    }
+    // The value file of the rule set's programs (rule_set.h): its registers, its slots,
+    // then its constants, which are copied in only when the file was last built for
+    // other programs (RuleSet::program_id). A few files are kept, for the rule sets of
+    // a LOD chain that alternate.
+    Val* file(const RuleSet& rs);
 
     // The entries of the caller's constant cache that the evaluator set, so that the
     // next pass resets only those (a string constant's term belongs to one material).
@@ -117,11 +118,20 @@ private:
         return (h * 0x9e3779b1u) >> (32 - kConstCacheBits);
     }
     uint32_t current(TMemo m) const { return m == TMemo::Pass ? pass_ : app_; }
-    uint32_t next();
+    // The next stamp; inline, as every rule application takes one.
+    uint32_t next() { return ++clock_ != 0 ? clock_ : wrap(); }
+    uint32_t wrap();
+
+    struct File {
+        uint64_t id = 0;
+        std::vector<Val> values;
+    };
+    static constexpr size_t kFiles = 4;
 
     std::vector<uint32_t> stamp_;
     std::vector<Val> val_;
-    std::vector<Val> regs_;
+    File files_[kFiles];
+    size_t next_file_ = 0;
     std::vector<uint32_t> consts_set_;
     ConstEntry const_cache_[size_t(1) << kConstCacheBits];
     uint32_t clock_ = 0, pass_ = 0, app_ = 0;
@@ -134,7 +144,10 @@ public:
     TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, const double* option_values,
                  TemplateMemo& memo);
 
-    void set_slots(const Val* slots) { slots_ = slots; }
+    // The slots of the rule application: the value file's (rule_set.h), which the
+    // programs read in place. load_slots copies n values in (a realisation's fields).
+    Val* slots() { return slots_; }
+    void load_slots(const Val* v, size_t n) { std::copy(v, v + n, slots_); }
     Val val(uint32_t node) {
         const TNode& t = rs_.tnodes[node];
         if (t.op == TOp::Slot) return slots_[t.a];
@@ -148,12 +161,9 @@ public:
     TermId eval(uint32_t node) { return term_at(node, val(node)); }
     TermId term(const Val& v);
     Val of_term(TermId t) const;
-    // Runs a rule's program (RuleSet::rule_programs): its where-bindings go to `slots`
-    // (which become the slots), its fields to `fields`; false if a guard fails.
-    bool run_rule(const TProgram& p, Val* slots, Val* fields) {
-        slots_ = slots;
-        return exec(p, slots, fields);
-    }
+    // Runs a rule's program (RuleSet::rule_programs) on the slots: its where-bindings
+    // go to the slots, its fields to `fields`; false if a guard fails.
+    bool run_rule(const TProgram& p, Val* fields) { return exec(p, fields); }
 
 private:
     // The term of value v of `node`; a memoised node keeps the term it interned.
@@ -173,13 +183,13 @@ private:
     }
     // Runs a program: the walk's result, and the walk's terms in the walk's order.
     Val run(const TProgram& p);
-    // The loop of run and run_rule; slots and fields are for a rule's program only.
-    bool exec(const TProgram& p, Val* slots, Val* fields);
+    // The loop of run and run_rule; fields are for a rule's program only.
+    bool exec(const TProgram& p, Val* fields);
     Val compute(const TNode& t);
-    // A Call instruction that the fast folds did not take; bank: the operand banks.
-    void run_call(const PInstr& in, const Val* const* bank);
+    // A Call instruction that the fast folds did not take.
+    void run_call(const PInstr& in);
     // The term of an operand's value.
-    TermId operand_term(uint16_t x, const Val* const* bank);
+    TermId operand_term(uint16_t x);
     // A call that did not fold, on its arguments' terms.
     Val make_call(Fn fn, Type t, const TermId* ids, size_t n);
     template <size_t N>
@@ -193,10 +203,11 @@ private:
     TermId* consts_;
     const double* option_values_;
     TemplateMemo& memo_;
-    const Val* slots_ = nullptr;
     const int32_t* programs_;  // RuleSet::tprogram
     size_t nprograms_;
-    Val* regs_;
+    Val* file_;   // the value file: registers first
+    Val* slots_;  // its slots
+    uint32_t file_slots_;  // the index of the first slot
     bool walking_ = false;
     TermId globals_[size_t(GlobalId::Count)];
 };

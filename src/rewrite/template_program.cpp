@@ -14,6 +14,7 @@
 // where-bindings, guards and fields in try_rule's order, ending in stores to the slots
 // and fields and in guard tests, so that the sub-expressions they share are computed
 // once per application and the rule runs in one loop instead of one per template.
+#include <atomic>
 #include <vector>
 
 #include "rewrite/compiler.h"
@@ -126,10 +127,52 @@ public:
             if (rs_.tprogram[x] < 0 && !leaf_op(rs_.tnodes[x].op) && pure(x, 0)) compile(x);
         rs_.rule_programs.assign(rs_.rules.size(), TProgram{});
         for (size_t i = 0; i < rs_.rules.size(); ++i) rs_.rule_programs[i] = compile_rule(rs_.rules[i]);
+        relocate();
     }
 
 private:
     static constexpr uint16_t kNone = 0xffff;
+
+    // Rewrites every operand from (bank, index) to its flat index in the value file
+    // (rule_set.h) and gives the rule set's programs a new identity. If the file would
+    // not fit 16-bit operands, the rule set keeps no programs: the walk does it all.
+    void relocate() {
+        static std::atomic<uint64_t> next_id{1};
+        const uint32_t slots = rs_.file_slots(), consts = rs_.file_consts();
+        if (rs_.file_size() > 0xffff) {
+            rs_.tprogram.assign(rs_.tnodes.size(), -1);
+            rs_.programs.clear();
+            rs_.pcode.clear();
+            rs_.pselects.clear();
+            rs_.rule_programs.assign(rs_.rules.size(), TProgram{});
+            for (Rule& r : rs_.rules) r.const_fields.clear();
+            return;
+        }
+        auto flat = [&](uint16_t x) {
+            const uint32_t bank = x >> kOperandIndexBits, i = x & ((1u << kOperandIndexBits) - 1);
+            return uint16_t(bank == kOperandRegister ? i : bank == kOperandSlot ? slots + i : consts + i);
+        };
+        for (PInstr& in : rs_.pcode) {
+            switch (in.op) {
+                case POp::Option: case POp::Global: case POp::Jump: case POp::Walk: break;
+                case POp::Branch: in.src[0] = flat(in.src[0]); break;  // src[1]: a select
+                case POp::StoreSlot: case POp::StoreField:
+                    in.n = (in.src[0] >> kOperandIndexBits) == kOperandSlot;
+                    in.src[0] = flat(in.src[0]);
+                    break;
+                case POp::Convert: case POp::Move: case POp::Guard: in.src[0] = flat(in.src[0]); break;
+                case POp::Same:
+                    in.src[0] = flat(in.src[0]);
+                    in.src[1] = flat(in.src[1]);
+                    break;
+                default:  // Call and the folds: n arguments
+                    for (uint8_t i = 0; i < in.n; ++i) in.src[i] = flat(in.src[i]);
+                    break;
+            }
+        }
+        for (TProgram& p : rs_.programs) p.result = flat(p.result);
+        rs_.program_id = next_id++;
+    }
 
     // Whether the node and everything below it is pure (memoised: 1 pure, 2 not).
     bool pure(uint32_t x, int depth) {

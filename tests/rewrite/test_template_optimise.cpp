@@ -6,113 +6,37 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
-#include "frontend/frontend.h"
-#include "rewrite/rewriter.h"
-#include "rewrite/rule_compiler.h"
-#include "rewrite/rule_parser.h"
+#include "fast_path_check.h"
 #include "rewrite/template_eval.h"
-
-namespace {
 
 using namespace cl;
 using namespace cl::rw;
-
-// A shipped rule set compiled as written: no folding, no sharing, no memo.
-std::unique_ptr<RuleSet> reference_rule_set(const std::string& name, SourceManager& sm, Diagnostics& diag) {
-    auto file = sm.load(rules_path_for_target(name));
-    REQUIRE(file);
-    ast::File f = parse_rule_file(sm, *file, diag);
-    auto rs = std::make_unique<RuleSet>();
-    rs->catalog = &Catalog::builtin();
-    rs->path = sm.name(*file);
-    REQUIRE(compile_rules(f, *rs, diag, false));
-    return rs;
-}
-
-// Every term of both arenas, the roots, outputs and notes: identical, not just alike.
-void require_same_arena(const Material& a, const Material& b, const std::string& what) {
-    INFO(what);
-    REQUIRE(a.size() == b.size());
-    for (TermId id = 0; id < a.size(); ++id) {
-        const Term &x = a.term(id), &y = b.term(id);
-        bool same = x.op == y.op && x.type == y.type && x.ival == y.ival && x.nkids == y.nkids;
-        for (int i = 0; i < 3; ++i) same = same && std::bit_cast<uint32_t>(x.f[i]) == std::bit_cast<uint32_t>(y.f[i]);
-        for (size_t i = 0; same && i < x.nkids; ++i) same = a.kid(id, i) == b.kid(id, i);
-        if (!same) FAIL_CHECK("term " << id << " differs");
-        REQUIRE(same);
-    }
-    REQUIRE(a.root == b.root);
-    REQUIRE(a.outputs.size() == b.outputs.size());
-    for (size_t i = 0; i < a.outputs.size(); ++i) REQUIRE(a.outputs[i].value == b.outputs[i].value);
-    REQUIRE(a.notes == b.notes);
-}
-
-// Hand-written materials, every 8th generated one, the extremes (but the 10000-lobe
-// sums, which the corpus test covers) and every 4th shader of the shared corpus.
-std::vector<std::string> sample_shaders() {
-    namespace fs = std::filesystem;
-    std::vector<std::string> out;
-    auto add_dir = [&](const fs::path& dir, size_t every) {
-        std::vector<std::string> files;
-        std::error_code ec;
-        for (auto& e : fs::recursive_directory_iterator(dir, ec))
-            if (e.path().extension() == ".osl" && e.path().string().find("sum_10000") == std::string::npos)
-                files.push_back(e.path().string());
-        std::sort(files.begin(), files.end());
-        for (size_t i = 0; i < files.size(); i += every) out.push_back(files[i]);
-    };
-    add_dir(fs::path(CL_SHADERS_DIR) / "materials", 1);
-    add_dir(fs::path(CL_SHADERS_DIR) / "extremes", 1);
-    add_dir(fs::path(CL_SHADERS_DIR) / "generated", 8);
-    add_dir(fs::path(CL_SHARED_DIR) / "corpus" / "materialx", 4);
-    add_dir(fs::path(CL_SHARED_DIR) / "corpus" / "osl", 4);
-    return out;
-}
-
-}  // namespace
+using namespace cl::rw::test;
 
 TEST_CASE("optimised templates rewrite the corpus to the same arena as the templates as written") {
     SourceManager sm;
     Diagnostics diag(sm);
-    std::vector<std::unique_ptr<Material>> inputs;
-    for (const std::string& path : sample_shaders()) {
-        SourceManager msm;
-        Diagnostics mdiag(msm);
-        auto m = load_shader_file(path, msm, mdiag);
-        if (m && m->root != kNoTerm) inputs.push_back(std::move(m));
-    }
-    REQUIRE(inputs.size() > 100);
+    auto inputs = load_inputs(true, {}, sm, diag);
     for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
-        auto fast = load_rule_set(rules_path_for_target(name), sm, diag);
-        REQUIRE(fast);
+        auto fast = shipped_rule_set(name, sm, diag);
         auto plain = reference_rule_set(name, sm, diag);
         REQUIRE(fast->tnodes.size() == plain->tnodes.size());  // nodes are rewritten in place, not added
-        RewriteOptions defaults, overridden;
-        overridden.overrides = {{"merge_normals", 0.0}, {"translucency_as_reflection", 0.3}};
-        for (const RewriteOptions* opt : {&defaults, &overridden}) {
-            for (const auto& in : inputs) {
-                // Alternating rule sets between rewrites also exercises the memo's
-                // expiry from one material (and rule set) to the next.
-                RewriteResult a = rewrite(*in, *fast, *opt);
-                RewriteResult b = rewrite(*in, *plain, *opt);
-                require_same_arena(a.material, b.material, std::string(name) + " " + in->source_path);
-                REQUIRE(a.form.state == b.form.state);
-                REQUIRE(a.rules_applied == b.rules_applied);
-            }
-        }
+        // Alternating rule sets between rewrites also exercises the memo's expiry from
+        // one material (and rule set) to the next.
+        require_same_rewrites(inputs, *fast, *plain,
+                              default_and({{"merge_normals", 0.0}, {"translucency_as_reflection", 0.3}}), name);
     }
 }
 
 TEST_CASE("optimised templates fold constants and share equal nodes") {
     SourceManager sm;
     Diagnostics diag(sm);
-    auto fast = load_rule_set(rules_path_for_target("metallic_roughness"), sm, diag);
+    auto fast = shipped_rule_set("metallic_roughness", sm, diag);
     auto plain = reference_rule_set("metallic_roughness", sm, diag);
     // Count the nodes reachable from the templates of the rules and forms.
     auto live = [](const RuleSet& rs) {
@@ -188,6 +112,50 @@ TEST_CASE("lane-wise folds give fold_builtin's values bit for bit") {
     CHECK(refused > 0);  // the NaN/Inf rule was exercised
 }
 
+TEST_CASE("comparison folds give fold_builtin's values bit for bit") {
+    const float special[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, 3e38f, -2.5f, std::numeric_limits<float>::denorm_min(),
+                             std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()};
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<int> pick(0, int(std::size(special)) - 1);
+    const Type types[] = {Type::Int, Type::Float, Type::Color, Type::Normal, Type::String};
+    auto value = [&](Type t) {
+        FoldValue v;
+        v.type = t;
+        // Equal operands are common in rules (same roughness, same IOR): draw from few values.
+        for (float& x : v.v) x = special[pick(rng)];
+        if (t == Type::Int) v.v[0] = std::isfinite(v.v[0]) ? std::trunc(v.v[0]) : 2.0f;
+        if (!is_triple(t)) v.v[1] = v.v[2] = v.v[0];
+        return v;
+    };
+    size_t folded = 0, refused = 0, truths = 0;
+    for (Fn fn : {Fn::Eq, Fn::Ne, Fn::Lt, Fn::Le, Fn::Gt, Fn::Ge}) {
+        REQUIRE(builtin_info(fn).foldable);
+        for (int trial = 0; trial < 600; ++trial) {
+            FoldValue args[2] = {value(types[rng() % std::size(types)]), value(types[rng() % std::size(types)])};
+            if (trial % 3 == 0) args[1] = args[0];
+            const Type result = trial % 5 ? Type::Int : Type::Float;
+            std::span<const FoldValue> in(args, 2);
+            FoldValue fast, slow;
+            const bool fast_ok = fold_call(fn, result, in, fast);
+            bool slow_ok = fold_builtin(fn, result, in, slow);
+            INFO(builtin_info(fn).name << " trial " << trial);
+            REQUIRE(fast_ok == slow_ok);
+            if (!fast_ok) {
+                ++refused;
+                continue;
+            }
+            ++folded;
+            truths += fast.v[0] != 0;
+            REQUIRE(fast.type == result);
+            for (int l = 0; l < 3; ++l) REQUIRE(std::bit_cast<uint32_t>(fast.v[l]) == std::bit_cast<uint32_t>(slow.v[l]));
+        }
+    }
+    CHECK(folded > 2000);
+    CHECK(refused > 0);  // strings
+    CHECK(truths > 500);
+    CHECK(truths < folded);
+}
+
 TEST_CASE("template programs build what the walk builds, also on varying values") {
     SourceManager sm;
     Diagnostics diag(sm);
@@ -204,16 +172,10 @@ TEST_CASE("template programs build what the walk builds, also on varying values"
         "0.5 * phong(N, 5) + 0.5 * diffuse(N) + u * transparent()",
     };
     std::vector<std::unique_ptr<Material>> inputs;
-    for (const char* e : exprs) {
-        auto m = load_expression(e, sm, diag);
-        INFO(e);
-        REQUIRE(m);
-        inputs.push_back(std::move(m));
-    }
+    for (const char* e : exprs) inputs.push_back(std::move(load_inputs(false, {e}, sm, diag).front()));
     for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
-        auto fast = load_rule_set(rules_path_for_target(name), sm, diag);
+        auto fast = shipped_rule_set(name, sm, diag);
         auto plain = reference_rule_set(name, sm, diag);
-        REQUIRE(fast);
         REQUIRE(!fast->programs.empty());
         CHECK(plain->programs.empty());
         // Every jump stays inside its program and every register inside the file.
@@ -224,45 +186,24 @@ TEST_CASE("template programs build what the walk builds, also on varying values"
                 REQUIRE(in.dst < fast->pregisters);
             }
         }
-        RewriteOptions defaults, overridden;
-        overridden.overrides = {{"merge_normals", 0.0}};
-        for (const RewriteOptions* opt : {&defaults, &overridden}) {
-            for (size_t i = 0; i < inputs.size(); ++i) {
-                RewriteResult a = rewrite(*inputs[i], *fast, *opt);
-                RewriteResult b = rewrite(*inputs[i], *plain, *opt);
-                require_same_arena(a.material, b.material, std::string(name) + " " + exprs[i]);
-                REQUIRE(a.form.state == b.form.state);
-            }
-        }
+        require_same_rewrites(inputs, *fast, *plain, default_and({{"merge_normals", 0.0}}), name);
     }
 }
 
 TEST_CASE("a rule's one program builds what its templates build one by one") {
     SourceManager sm;
     Diagnostics diag(sm);
-    std::vector<std::unique_ptr<Material>> inputs;
-    for (const std::string& path : sample_shaders()) {
-        SourceManager msm;
-        Diagnostics mdiag(msm);
-        auto m = load_shader_file(path, msm, mdiag);
-        if (m && m->root != kNoTerm) inputs.push_back(std::move(m));
-    }
     // Varying values too: selects and guards on varying conditions inside a rule's
     // program (a layer whose top has a varying base colour: `if luminance(bc1) == 0`).
-    for (const char* e : {"layer(u * diffuse(N), phong(N, 20))","u * diffuse(N) + v * diffuse(normalize(N + dPdu))",
-                          "layer(u * dielectric_bsdf(N, vector(0), color(1), color(0), 0.1, 0.1, 1.5, \"ggx\"), "
-                          "v * phong(normalize(N + dPdu), 20))",
-                          "mix(phong(N, 10 + 20 * u), oren_nayar(N, 0.3 * v), v) + u * emission()"}) {
-        auto m = load_expression(e, sm, diag);
-        INFO(e);
-        REQUIRE(m);
-        inputs.push_back(std::move(m));
-    }
-    REQUIRE(inputs.size() > 100);
+    auto inputs = load_inputs(true,
+                              {"layer(u * diffuse(N), phong(N, 20))", "u * diffuse(N) + v * diffuse(normalize(N + dPdu))",
+                               "layer(u * dielectric_bsdf(N, vector(0), color(1), color(0), 0.1, 0.1, 1.5, \"ggx\"), "
+                               "v * phong(normalize(N + dPdu), 20))",
+                               "mix(phong(N, 10 + 20 * u), oren_nayar(N, 0.3 * v), v) + u * emission()"},
+                              sm, diag);
     size_t walks = 0;
     for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
-        auto fast = load_rule_set(rules_path_for_target(name), sm, diag);
-        REQUIRE(fast);
+        auto fast = shipped_rule_set(name, sm, diag);
         REQUIRE(fast->rule_programs.size() == fast->rules.size());
         size_t compiled = 0;
         for (size_t i = 0; i < fast->rules.size(); ++i) {
@@ -289,18 +230,7 @@ TEST_CASE("a rule's one program builds what its templates build one by one") {
         // The path it replaces: the same optimised templates, run one by one.
         RuleSet by_template = *fast;
         by_template.rule_programs.clear();
-        RewriteOptions defaults, overridden;
-        overridden.overrides = {{"merge_normals", 0.0}};
-        for (const RewriteOptions* opt : {&defaults, &overridden}) {
-            for (const auto& in : inputs) {
-                RewriteResult a = rewrite(*in, *fast, *opt);
-                RewriteResult b = rewrite(*in, by_template, *opt);
-                require_same_arena(a.material, b.material, std::string(name) + " " + in->source_path);
-                REQUIRE(a.form.state == b.form.state);
-                REQUIRE(a.rules_applied == b.rules_applied);
-                REQUIRE(a.approximated == b.approximated);
-            }
-        }
+        require_same_rewrites(inputs, *fast, by_template, default_and({{"merge_normals", 0.0}}), name);
     }
     CHECK(walks > 0);
 }
@@ -308,27 +238,15 @@ TEST_CASE("a rule's one program builds what its templates build one by one") {
 TEST_CASE("planned block copies of child fields bind what the bindings one by one bind") {
     SourceManager sm;
     Diagnostics diag(sm);
-    std::vector<std::unique_ptr<Material>> inputs;
-    for (const std::string& path : sample_shaders()) {
-        SourceManager msm;
-        Diagnostics mdiag(msm);
-        auto m = load_shader_file(path, msm, mdiag);
-        if (m && m->root != kNoTerm) inputs.push_back(std::move(m));
-    }
     // Swapped operands (a Black or a different form on either side of a sum) and
     // repeated variables, whose equality tests run after the copies.
-    for (const char* e : {"emission() + 0.5 * diffuse(N)", "0.5 * diffuse(N) + emission()",
-                          "layer(u * diffuse(N), phong(N, 20)) + transparent()",
-                          "u * diffuse(N) + v * diffuse(normalize(N + dPdu)) + 0.2 * phong(N, 5)"}) {
-        auto m = load_expression(e, sm, diag);
-        INFO(e);
-        REQUIRE(m);
-        inputs.push_back(std::move(m));
-    }
-    REQUIRE(inputs.size() > 100);
+    auto inputs = load_inputs(true,
+                              {"emission() + 0.5 * diffuse(N)", "0.5 * diffuse(N) + emission()",
+                               "layer(u * diffuse(N), phong(N, 20)) + transparent()",
+                               "u * diffuse(N) + v * diffuse(normalize(N + dPdu)) + 0.2 * phong(N, 5)"},
+                              sm, diag);
     for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
-        auto fast = load_rule_set(rules_path_for_target(name), sm, diag);
-        REQUIRE(fast);
+        auto fast = shipped_rule_set(name, sm, diag);
         // The path it replaces: the same rule set binding one variable at a time.
         RuleSet one_by_one = *fast;
         size_t planned = 0;
@@ -343,17 +261,10 @@ TEST_CASE("planned block copies of child fields bind what the bindings one by on
             r.other_binds.clear();
         }
         CHECK(planned > 0);
-        for (const auto& in : inputs) {
-            RewriteResult a = rewrite(*in, *fast);
-            RewriteResult b = rewrite(*in, one_by_one);
-            require_same_arena(a.material, b.material, std::string(name) + " " + in->source_path);
-            REQUIRE(a.form.state == b.form.state);
-            REQUIRE(a.rules_applied == b.rules_applied);
-        }
+        require_same_rewrites(inputs, *fast, one_by_one, {RewriteOptions{}}, name);
     }
     // A sum of two Surfaces binds all 11 fields of each child: two copies of 11.
-    auto mr = load_rule_set(rules_path_for_target("metallic_roughness"), sm, diag);
-    REQUIRE(mr);
+    auto mr = shipped_rule_set("metallic_roughness", sm, diag);
     auto it = std::find_if(mr->rules.begin(), mr->rules.end(), [](const Rule& r) { return r.name == "add-surface"; });
     REQUIRE(it != mr->rules.end());
     REQUIRE(it->field_copies.size() == 2);
@@ -382,8 +293,7 @@ TEST_CASE("adding the null closure gives what Material::add gives: the other ope
     // every closure of an arena is: check them all, inputs and rewritten forms.
     SourceManager sm;
     Diagnostics diag(sm);
-    auto mr = load_rule_set(rules_path_for_target("metallic_roughness"), sm, diag);
-    REQUIRE(mr);
+    auto mr = shipped_rule_set("metallic_roughness", sm, diag);
     size_t checked = 0;
     for (const std::string& path : sample_shaders()) {
         SourceManager msm;
