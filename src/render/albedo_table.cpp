@@ -1,8 +1,6 @@
 #include "render/albedo_table.h"
 
 #include <cmath>
-#include <mutex>
-#include <vector>
 
 #include "render/lobe.h"
 #include "render/rng.h"
@@ -34,16 +32,16 @@ LobeModel table_lobe(AlbedoTableId id, float p) {
     return DiffuseLobe{};
 }
 
-struct Table {
-    std::once_flag once;
-    std::vector<float> v;  // [param][cos]
+// [table][param][cos_i], written by compute_albedo_table() (see the header).
+constexpr float kStoredTables[size_t(AlbedoTableId::Count)][kAlbedoRes * kAlbedoRes] = {
+#include "render/albedo_table_data.inc"
 };
 
-Table g_tables[size_t(AlbedoTableId::Count)];
+}  // namespace
 
-void build(AlbedoTableId id, std::vector<float>& v) {
+std::vector<float> compute_albedo_table(AlbedoTableId id) {
     constexpr int kStrata = 24;  // 576 stratified samples per entry
-    v.assign(kAlbedoRes * kAlbedoRes, 0.0f);
+    std::vector<float> v(kAlbedoRes * kAlbedoRes, 0.0f);
     for (int ip = 0; ip < kAlbedoRes; ++ip) {
         LobeModel lobe = table_lobe(id, float(ip) / (kAlbedoRes - 1));
         for (int ic = 0; ic < kAlbedoRes; ++ic) {
@@ -61,17 +59,17 @@ void build(AlbedoTableId id, std::vector<float>& v) {
             v[size_t(ip * kAlbedoRes + ic)] = float(sum / (kStrata * kStrata));
         }
     }
+    return v;
 }
 
-}  // namespace
+const float* stored_albedo_table(AlbedoTableId id) { return kStoredTables[size_t(id)]; }
 
 float tabulated_albedo(AlbedoTableId id, float cos_i, float param) {
-    Table& t = g_tables[size_t(id)];
-    std::call_once(t.once, [&] { build(id, t.v); });
+    const float* t = kStoredTables[size_t(id)];
     float x = clamp01(cos_i) * (kAlbedoRes - 1), y = clamp01(param) * (kAlbedoRes - 1);
     int x0 = std::min(int(x), kAlbedoRes - 2), y0 = std::min(int(y), kAlbedoRes - 2);
     float fx = x - float(x0), fy = y - float(y0);
-    auto at = [&](int i, int j) { return t.v[size_t(j * kAlbedoRes + i)]; };
+    auto at = [t](int i, int j) { return t[j * kAlbedoRes + i]; };
     return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
            fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
 }

@@ -11,10 +11,36 @@
 #include <variant>
 
 #include "render/fresnel.h"
-#include "render/lobe_hair.h"
 #include "render/math.h"
 #include "render/microfacet.h"
 #include "render/sampling.h"
+
+// The four operations of a smooth (non-delta) lobe, declared alike in every model.
+#define CL_SMOOTH_LOBE_OPERATIONS                        \
+    static constexpr bool kDelta = false;                \
+    Rgb eval(Vec3 wi, Vec3 wo) const;                    \
+    float pdf(Vec3 wi, Vec3 wo) const;                   \
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;   \
+    Rgb albedo(Vec3 wi) const
+
+// The same operations for a model whose eval and pdf share their work: it defines
+// eval_pdf() (both at once, the same values), and eval() and pdf() forward to it.
+#define CL_FUSED_SMOOTH_LOBE_OPERATIONS                                                   \
+    static constexpr bool kDelta = false;                                                 \
+    Rgb eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const;                                     \
+    Rgb eval(Vec3 wi, Vec3 wo) const {                                                    \
+        float unused;                                                                     \
+        return eval_pdf(wi, wo, &unused);                                                 \
+    }                                                                                     \
+    float pdf(Vec3 wi, Vec3 wo) const {                                                   \
+        float p;                                                                          \
+        eval_pdf(wi, wo, &p);                                                             \
+        return p;                                                                         \
+    }                                                                                     \
+    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;                                    \
+    Rgb albedo(Vec3 wi) const
+
+#include "render/lobe_hair.h"  // uses the macros above
 
 namespace cl::render {
 
@@ -26,14 +52,6 @@ struct LobeSample {
     bool delta = false;
     bool pass_through = false;  // straight through a transparent lobe: not a scattering vertex
 };
-
-// The four operations of a smooth (non-delta) lobe, declared alike in every model.
-#define CL_SMOOTH_LOBE_OPERATIONS                        \
-    static constexpr bool kDelta = false;                \
-    Rgb eval(Vec3 wi, Vec3 wo) const;                    \
-    float pdf(Vec3 wi, Vec3 wo) const;                   \
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;   \
-    Rgb albedo(Vec3 wi) const
 
 // Completes a smooth lobe's sample once s.wo is drawn: pdf, weight = eval / pdf.
 template <class L>
@@ -133,9 +151,7 @@ struct MicrofacetLobe {
     FresnelParams fresnel;
     Rgb refl_tint = Rgb(1.0f), trans_tint = Rgb(1.0f);
     bool reflect = true, transmit = false;
-    CL_SMOOTH_LOBE_OPERATIONS;
-    // eval() and pdf() at once, sharing the half vector, D, G1 and F (the same values).
-    Rgb eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const;
+    CL_FUSED_SMOOTH_LOBE_OPERATIONS;  // eval_pdf shares the half vector, D, G1 and F
     // Probability of choosing reflection given F at the sampled microfacet.
     float reflect_prob(Rgb F) const;
 };

@@ -11,6 +11,7 @@
 // side (+z or -z). This is Cycles' choice on non-curve geometry (h = dot(Ng x T, Z) for
 // Z the view direction across the fibre), and gives h = 0 seen head-on, +-1 at grazing.
 // None of the hair models is reciprocal: their attenuation and h follow the viewer.
+// Included by lobe.h, which defines CL_FUSED_SMOOTH_LOBE_OPERATIONS.
 #include "render/math.h"
 
 namespace cl::render {
@@ -36,12 +37,7 @@ struct ChiangHairLobe {
     // Cuticle scale tilt alpha in radians: R shifts by -2 alpha, TT by alpha, TRT by 4 alpha.
     void set_tilt(float alpha);
 
-    static constexpr bool kDelta = false;
-    Rgb eval(Vec3 wi, Vec3 wo) const;
-    float pdf(Vec3 wi, Vec3 wo) const;
-    Rgb eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const;
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
-    Rgb albedo(Vec3 wi) const;
+    CL_FUSED_SMOOTH_LOBE_OPERATIONS;
 };
 
 // Cycles' hair_reflection / hair_transmission (the Kajiya-Kay-like HairBsdf of
@@ -57,12 +53,7 @@ struct CyclesHairLobe {
     float offset = 0;                            // radians
     bool transmit = false;
 
-    static constexpr bool kDelta = false;
-    Rgb eval(Vec3 wi, Vec3 wo) const;
-    float pdf(Vec3 wi, Vec3 wo) const;
-    Rgb eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const;
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
-    Rgb albedo(Vec3 wi) const;
+    CL_FUSED_SMOOTH_LOBE_OPERATIONS;
 };
 
 }  // namespace cl::render

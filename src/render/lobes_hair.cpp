@@ -161,17 +161,6 @@ Rgb ChiangHairLobe::eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
     return eval_pdf_seen(*this, h, wo, pdf);
 }
 
-Rgb ChiangHairLobe::eval(Vec3 wi, Vec3 wo) const {
-    float unused;
-    return eval_pdf(wi, wo, &unused);
-}
-
-float ChiangHairLobe::pdf(Vec3 wi, Vec3 wo) const {
-    float p;
-    eval_pdf(wi, wo, &p);
-    return p;
-}
-
 bool ChiangHairLobe::sample(Vec3 wi, Vec3 u, LobeSample& out) const {
     HairView h;
     if (!view(*this, wi, h)) return false;
@@ -264,17 +253,6 @@ Rgb CyclesHairLobe::eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
     if (!(d > 0) || !std::isfinite(d)) return Rgb(0.0f);
     *pdf = d;
     return Rgb(d);
-}
-
-Rgb CyclesHairLobe::eval(Vec3 wi, Vec3 wo) const {
-    float unused;
-    return eval_pdf(wi, wo, &unused);
-}
-
-float CyclesHairLobe::pdf(Vec3 wi, Vec3 wo) const {
-    float p;
-    eval_pdf(wi, wo, &p);
-    return p;
 }
 
 bool CyclesHairLobe::sample(Vec3 wi, Vec3 u, LobeSample& out) const {

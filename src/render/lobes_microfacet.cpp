@@ -114,17 +114,6 @@ Rgb MicrofacetLobe::eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
     return trans_tint * (Rgb(1.0f) - F) * v;
 }
 
-Rgb MicrofacetLobe::eval(Vec3 wi, Vec3 wo) const {
-    float unused;
-    return eval_pdf(wi, wo, &unused);
-}
-
-float MicrofacetLobe::pdf(Vec3 wi, Vec3 wo) const {
-    float p;
-    eval_pdf(wi, wo, &p);
-    return p;
-}
-
 bool MicrofacetLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
     float eta = fresnel.refraction_eta();
     bool flipped = wi.z < 0;

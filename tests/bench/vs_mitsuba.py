@@ -8,7 +8,7 @@ resolution and spp, on 2 threads, and prints the ratio.
 
   bash cmake/setup-mitsuba.sh                      # once: Mitsuba 3.9.1 in a venv
   ~/.cache/closure-lod/mitsuba/bin/python tests/bench/vs_mitsuba.py --build build [--spp 512]
-      [--runs 3] [--case NAME]...
+      [--runs 3] [--case NAME]... [--base OTHER/closure-lod]
 
 Mitsuba: the scene is built by the reference's own tools (../shared/reference/tools/common.py,
 mitsuba_scene_dict), variant llvm_ad_rgb, rendered as the reference did, in passes of 128 spp.
@@ -16,6 +16,8 @@ One untimed pass first compiles (or loads from Dr.Jit's cache) the kernels, so M
 time is excluded: this favours Mitsuba. closure-lod: `closure-lod render` of
 tests/reference/<case>.json with --spp and --threads 2; its reported render time (scene loading
 and start-up excluded, as for Mitsuba). Each figure is the median over --runs alternating runs.
+--base: another closure-lod binary (an earlier build) timed in the same alternation, so that
+the before/after ratio comes from one run on the same machine state.
 """
 import argparse
 import json
@@ -62,6 +64,7 @@ def main():
     ap.add_argument("--spp", type=int, default=512, help="samples per pixel for both renderers")
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--case", action="append", default=[])
+    ap.add_argument("--base", help="another closure-lod executable to time alongside (A/B)")
     a = ap.parse_args()
 
     if os.path.exists(LLVM):
@@ -76,9 +79,11 @@ def main():
     print("vs_mitsuba: Mitsuba %s llvm_ad_rgb against %s, %d spp, 2 threads, median of %d alternating runs"
           % (mi.__version__, exe, a.spp, a.runs))
     print("load average at start: %.2f %.2f %.2f" % os.getloadavg())
+    if a.base:
+        print("base: %s" % a.base)
     print("%-26s %10s %10s %10s %12s %12s" % ("case", "Mitsuba s", "ours s", "ours/Mts", "Mts Msamp/s",
-                                              "ours Msamp/s"))
-    ratios = []
+                                              "ours Msamp/s") + ("%10s %10s" % ("base s", "ours/base") if a.base else ""))
+    ratios, base_ratios = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for name in cases:
             with open(os.path.join(a.reference, "cases", name + ".json")) as f:
@@ -86,18 +91,28 @@ def main():
             scene_json = os.path.join(ROOT, "tests", "reference", name + ".json")
             scene = mi.load_dict(mitsuba_scene_dict(mi, case, a.reference))
             spp_pass = min(128, a.spp)
-            mts, ours = [], []
+            mts, ours, base = [], [], []
             for _ in range(a.runs):
                 s, spp_done = mitsuba_seconds(mi, scene, a.spp, spp_pass)
                 mts.append(s)
                 ours.append(ours_seconds(exe, scene_json, spp_done, tmp))
+                if a.base:
+                    base.append(ours_seconds(a.base, scene_json, spp_done, tmp))
             m, o = statistics.median(mts), statistics.median(ours)
             samples = case["film"]["width"] * case["film"]["height"] * spp_done
             ratios.append(o / m)
-            print("%-26s %10.2f %10.2f %10.2f %12.2f %12.2f" % (name, m, o, o / m, samples / m / 1e6,
-                                                              samples / o / 1e6), flush=True)
+            line = "%-26s %10.2f %10.2f %10.2f %12.2f %12.2f" % (name, m, o, o / m, samples / m / 1e6,
+                                                                samples / o / 1e6)
+            if a.base:
+                b = statistics.median(base)
+                base_ratios.append(o / b)
+                line += "%10.2f %10.3f" % (b, o / b)
+            print(line, flush=True)
     print("ours/Mitsuba: median %.2f, best %.2f, worst %.2f (below 1: closure-lod is faster)"
           % (statistics.median(ratios), min(ratios), max(ratios)))
+    if base_ratios:
+        print("ours/base: median %.3f, best %.3f, worst %.3f" % (statistics.median(base_ratios), min(base_ratios),
+                                                                  max(base_ratios)))
     print("load average at end: %.2f %.2f %.2f" % os.getloadavg())
 
 

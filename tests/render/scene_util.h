@@ -1,6 +1,8 @@
 #pragma once
-// Helpers of the scene-level render tests: write a scene file to a temporary folder and
-// load it into a World.
+// Helpers of the scene-level render tests: write a scene file to a temporary folder,
+// load it into a World, and hold the packet renderer to the ray-by-ray one.
+#include <catch2/catch.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -10,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "render/material_loader.h"
+#include "render/renderer.h"
 #include "render/world.h"
 
 namespace cl::test {
@@ -48,6 +51,20 @@ inline std::unique_ptr<LoadedWorld> load_world(const std::string& path) {
     l->scene = render::load_scene(path, render::load_material_with_frontend, l->sm, l->diag);
     if (l->scene) l->world = std::make_unique<render::World>(*l->scene, eval::CompileOptions{});
     return l;
+}
+
+// Renders `world` with `opt` twice: pixel blocks whose rays go to Embree as packets,
+// then pixel by pixel and ray by ray. Both must give the same image bit for bit and
+// trace the same rays. Returns the packet render's statistics.
+inline render::RenderStats check_packets_match_rays(const render::World& world, render::RenderOptions opt) {
+    opt.ray_by_ray = false;
+    render::RenderStats packets, rays;
+    render::ImageRgb a = render::render(world, opt, &packets);
+    opt.ray_by_ray = true;
+    render::ImageRgb b = render::render(world, opt, &rays);
+    CHECK(a.data == b.data);
+    CHECK(packets.rays == rays.rays);
+    return packets;
 }
 
 }  // namespace cl::test

@@ -108,12 +108,7 @@ TEST_CASE("render: packets of pixel blocks give the ray-by-ray image bit for bit
         opt.width = 30;
         opt.height = 29;
         opt.spp = 5;
-        RenderStats packets, rays;
-        ImageRgb a = render::render(*l->world, opt, &packets);
-        opt.ray_by_ray = true;
-        ImageRgb b = render::render(*l->world, opt, &rays);
-        CHECK(a.data == b.data);
-        CHECK(packets.rays == rays.rays);
+        RenderStats packets = cl::test::check_packets_match_rays(*l->world, opt);
         CHECK(packets.rays > packets.samples);
     }
 }

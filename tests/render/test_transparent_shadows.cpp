@@ -123,11 +123,6 @@ TEST_CASE("area lights: packets of pixel blocks give the ray-by-ray image bit fo
         RenderOptions opt;
         opt.progress = false;
         opt.spp = 3;
-        RenderStats packets, rays;
-        ImageRgb a = render::render(*l->world, opt, &packets);
-        opt.ray_by_ray = true;
-        ImageRgb b = render::render(*l->world, opt, &rays);
-        CHECK(a.data == b.data);
-        CHECK(packets.rays == rays.rays);
+        cl::test::check_packets_match_rays(*l->world, opt);
     }
 }
