@@ -13,8 +13,10 @@
 //              their reflection only (their transmission is the base, MaterialX);
 //   emission() / uniform_edf -> the hit's emitted radiance.
 // Hair closures become fibre lobes (hair_closures.h).
-// Closures the tracer does not model (volumes, holdout, debug, ...) contribute
-// nothing and are listed in notes().
+// Volume closures (kind "vdf") add no lobe: they are the medium inside the object,
+// gathered by medium() (medium.h states the coefficients).
+// Closures the tracer does not model (holdout, debug, ...) contribute nothing and are
+// listed in notes().
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +24,7 @@
 #include "algebra/material.h"
 #include "eval/evaluator.h"
 #include "render/bsdf.h"
+#include "render/medium.h"
 
 namespace cl::render {
 
@@ -52,6 +55,10 @@ public:
     bool may_emit() const;        // the closure has an emission term
     bool may_scatter() const;     // the closure has a lobe
     bool may_pass() const;        // the closure has a transparent lobe (shadow rays may pass)
+    bool has_medium() const;      // the closure has volume closures: the object holds a medium
+    // The medium of the volume closures at sp (homogeneous: the tracer evaluates it once
+    // per object). Empty when has_medium() is false.
+    Medium medium(const ShadingPoint& sp, ShadeScratch& scratch) const;
     bool varies() const;          // needs the evaluator per hit
     bool reads_texels() const;    // its roots are texture(u, v) lookups it serves itself (plan_textures.h)
     const std::vector<std::string>& notes() const;

@@ -24,19 +24,30 @@ constexpr int kMaxPassThrough = 64;
 
 }  // namespace
 
-Rgb shadow_transmittance(const World& world, Vec3 o, Vec3 d, float tmax, TraceContext& ctx) {
+Rgb shadow_transmittance(const World& world, Vec3 o, Vec3 d, float tmax, TraceContext& ctx, MediumStack media) {
     ++ctx.rays;
-    if (!world.has_pass_through()) return world.occluded(o, d, tmax) ? Rgb(0.0f) : Rgb(1.0f);
+    if (!world.has_pass_through() && !world.has_media())
+        return world.occluded(o, d, tmax) ? Rgb(0.0f) : Rgb(1.0f);
     Rgb T(1.0f);
     for (int k = 0; k < kMaxPassThrough; ++k) {
         Hit hit;
-        if (!world.intersect(o, d, tmax, hit)) return T;
+        bool found = world.intersect(o, d, tmax, hit);
+        if (!media.empty()) T = T * world.medium(media.innermost()).transmittance(found ? hit.t : tmax);
+        if (!found) return T;
         const ClosurePlan& plan = world.plan(hit.object);
-        if (!plan.may_pass()) return Rgb(0.0f);
+        const bool boundary = world.has_media() && world.has_medium(hit.object);
+        if (!plan.may_pass() && !boundary) return Rgb(0.0f);
         ShadingPoint sp = world.shading_point(hit, d);
-        plan.shade(sp, ctx.scratch, ctx.shadow_bsdf);
-        T = T * ctx.shadow_bsdf.transmittance();
+        // A boundary without surface closures is index-matched whatever the hit: no shading.
+        if (!(boundary && !plan.may_scatter())) {
+            plan.shade(sp, ctx.scratch, ctx.shadow_bsdf);
+            if (!(boundary && ctx.shadow_bsdf.empty())) {  // not an index-matched boundary
+                if (!plan.may_pass()) return Rgb(0.0f);
+                T = T * ctx.shadow_bsdf.transmittance();
+            }
+        }
         if (is_black(T)) return T;
+        if (boundary) media.cross(hit.object, d, sp.Ng);
         o = offset_origin(sp, d);
         tmax -= hit.t;
         if (!(tmax > 0)) return T;
@@ -47,10 +58,40 @@ Rgb shadow_transmittance(const World& world, Vec3 o, Vec3 d, float tmax, TraceCo
 
 namespace {
 
-// Next-event estimation at sp: one emitter, chosen uniformly. With transparent surfaces
-// in the scene the shadow ray is traced here; otherwise it is left in p.shadow_* to be
-// traced with those of other paths.
-void sample_light(const World& world, PathState& p, const ShadingPoint& sp, Vec3 wi, Rng& rng, TraceContext& ctx) {
+// The two kinds of path vertex, as next-event estimation sees them: where the shadow
+// ray starts, the scattering towards the light, and the media the shadow ray starts in.
+struct SurfaceVertex {
+    const ShadingPoint& sp;
+    Vec3 wi;
+    uint32_t object;
+    Vec3 P() const { return sp.P; }
+    Vec3 origin(Vec3 w) const { return offset_origin(sp, w); }
+    Rgb eval(TraceContext& ctx, Vec3 wl, float* pdf) const {
+        Rgb f = ctx.bsdf.eval(wi, wl, pdf);
+        ctx.lobe_evals += ctx.bsdf.size();
+        return f;
+    }
+    MediumStack media(const World& world, const PathState& p, Vec3 wl) const {
+        MediumStack m = p.media;
+        if (world.has_media() && world.has_medium(object)) m.cross(object, wl, sp.Ng);
+        return m;
+    }
+};
+
+struct MediumVertex {
+    Vec3 point, travel;
+    const Medium& medium;
+    Vec3 P() const { return point; }
+    Vec3 origin(Vec3) const { return point; }
+    Rgb eval(TraceContext&, Vec3 wl, float* pdf) const { return medium.eval_phase(travel, wl, pdf); }
+    MediumStack media(const World&, const PathState& p, Vec3) const { return p.media; }
+};
+
+// Next-event estimation at a vertex: one emitter, chosen uniformly. With transparent
+// surfaces or media in the scene the shadow ray is traced here; otherwise it is left in
+// p.shadow_* to be traced with those of other paths.
+template <class Vertex>
+void sample_light(const World& world, PathState& p, const Vertex& v, Rng& rng, TraceContext& ctx) {
     const Environment& env = world.environment();
     const size_t n_emitters = world.emitter_count(), n_area = world.area_light_count();
     const float select_prob = 1.0f / float(n_emitters);
@@ -64,7 +105,7 @@ void sample_light(const World& world, PathState& p, const ShadingPoint& sp, Vec3
     if (area) {
         LightSample ls;
         world.sample_area_light(e, u1, u2, u3, ls);
-        Vec3 to = ls.P - sp.P;
+        Vec3 to = ls.P - v.P();
         float d2 = dot(to, to);
         if (d2 > 0) {
             float dist = std::sqrt(d2);
@@ -84,11 +125,10 @@ void sample_light(const World& world, PathState& p, const ShadingPoint& sp, Vec3
         pdf_light *= select_prob;
     }
     if (!(pdf_light > 0) || is_black(le)) return;
-    float pdf_bsdf;
-    Rgb f = ctx.bsdf.eval(wi, wl, &pdf_bsdf);
-    ctx.lobe_evals += ctx.bsdf.size();
+    float pdf_scatter;
+    Rgb f = v.eval(ctx, wl, &pdf_scatter);
     if (is_black(f)) return;
-    Vec3 o = offset_origin(sp, wl), shadow_dir = wl;
+    Vec3 o = v.origin(wl), shadow_dir = wl;
     float tmax = kInf;
     if (area) {
         // Aim from the offset origin at the light point itself: a ray parallel to wl
@@ -100,9 +140,9 @@ void sample_light(const World& world, PathState& p, const ShadingPoint& sp, Vec3
         shadow_dir = to * (1.0f / std::max(len, 1e-30f));
         tmax = len * (1.0f - 1e-4f);
     }
-    float w = power_heuristic(pdf_light, pdf_bsdf);
-    if (world.has_pass_through()) {
-        Rgb T = shadow_transmittance(world, o, shadow_dir, tmax, ctx);
+    float w = power_heuristic(pdf_light, pdf_scatter);
+    if (world.has_pass_through() || world.has_media()) {
+        Rgb T = shadow_transmittance(world, o, shadow_dir, tmax, ctx, v.media(world, p, shadow_dir));
         if (!is_black(T)) p.L += p.beta * T * f * le * (w / pdf_light);
         return;
     }
@@ -114,12 +154,79 @@ void sample_light(const World& world, PathState& p, const ShadingPoint& sp, Vec3
     p.shadow_contribution = p.beta * f * le * (w / pdf_light);  // T = 1 when the ray is free
 }
 
+// An index-matched medium boundary: the path goes straight on, with no vertex.
+bool pass_boundary(PathState& p, const Hit& hit, const ShadingPoint& sp, Vec3 dir) {
+    if (++p.passes > kMaxPassThrough) return false;
+    p.media.cross(hit.object, dir, sp.Ng);
+    p.passed_t += hit.t;
+    p.origin = offset_origin(sp, dir);
+    return true;
+}
+
+// Russian roulette from the rr_depth-th interaction on; false when the path ends.
+bool survives_roulette(const IntegratorSettings& settings, PathState& p, Rng& rng) {
+    if (p.depth + 1 >= settings.rr_depth) {
+        float q = std::min(0.95f, max_comp(p.beta) * p.eta_path * p.eta_path);
+        if (!(rng.next() < q)) return false;
+        p.beta = p.beta * (1.0f / q);
+    }
+    return true;
+}
+
+// A scattering point at distance ff.t along the path's ray inside `medium`: the
+// vertex that ends segment depth + 1.
+bool scatter_in_medium(const World& world, const IntegratorSettings& settings, PathState& p, const Medium& medium,
+                       const Medium::FreeFlight& ff, Rng& rng, TraceContext& ctx) {
+    p.beta *= ff.weight;
+    if (is_black(p.beta) || p.depth + 1 >= settings.max_depth || !medium.scatters()) return false;
+    const MediumVertex v{p.origin + p.dir * ff.t, p.dir, medium};
+    if (world.emitter_count() > 0) sample_light(world, p, v, rng, ctx);
+    float us = rng.next(), u1 = rng.next(), u2 = rng.next();
+    Vec3 wo;
+    Rgb weight;
+    float pdf;
+    if (!medium.sample_phase(p.dir, us, u1, u2, &wo, &weight, &pdf)) return false;
+    p.beta *= weight;
+    p.passes = 0;
+    p.passed_t = 0;
+    p.prev_delta = false;
+    p.prev_pdf = pdf;
+    p.origin = v.point;
+    p.dir = wo;
+    if (is_black(p.beta) || !survives_roulette(settings, p, rng)) return false;
+    ++p.depth;
+    return true;
+}
+
+// Free flight through the path's innermost medium up to the surface found (or none):
+// 1 or 0 when it scattered in the medium (advance_path's result), -1 when it reached
+// the surface with its throughput updated. Out of line: scenes without media never
+// call it, and their hot loop stays as it was.
+[[gnu::noinline]] int free_flight(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
+                                  Rng& rng, TraceContext& ctx) {
+    const Medium& medium = world.medium(p.media.innermost());
+    const float t_surface = hit.object == Hit::kMiss ? kInf : hit.t;
+    float uc = rng.next(), ud = rng.next();
+    Medium::FreeFlight ff = medium.sample_distance(t_surface, uc, ud);
+    if (ff.scattered) return scatter_in_medium(world, settings, p, medium, ff, rng, ctx) ? 1 : 0;
+    p.beta *= ff.weight;
+    return is_black(p.beta) ? 0 : -1;
+}
+
 }  // namespace
 
 void start_path(PathState& p, Vec3 origin, Vec3 dir) {
-    p = PathState{};
-    p.origin = origin;
-    p.dir = dir;
+    // Field by field, not p = PathState{}: that zeroes and copies the whole state, the
+    // media stack's slots included, which was 5 % of a cheap sample's instructions. The
+    // shadow_* fields are written whenever shadow_pending is set, so they need no reset;
+    // a new field of PathState must be reset here.
+    p.origin = origin, p.dir = dir;
+    p.L = Rgb(0.0f), p.beta = Rgb(1.0f);
+    p.eta_path = 1, p.prev_pdf = 0, p.passed_t = 0;
+    p.depth = 0, p.passes = 0;
+    p.media.count = 0;
+    p.prev_delta = true;
+    p.shadow_pending = false;
 }
 
 bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit, Rng& rng,
@@ -129,6 +236,11 @@ bool advance_path(const World& world, const IntegratorSettings& settings, PathSt
     const float select_prob = n_emitters ? 1.0f / float(n_emitters) : 0.0f;
     const Vec3 dir = p.dir;
     ++ctx.rays;
+    if (!p.media.empty()) [[unlikely]] {
+        // Free flight through the medium up to the surface found (or none).
+        const int flight = free_flight(world, settings, p, hit, rng, ctx);
+        if (flight >= 0) return flight == 1;
+    }
     if (hit.object == Hit::kMiss) {
         if (env.present()) {
             if (p.prev_delta) {
@@ -143,7 +255,11 @@ bool advance_path(const World& world, const IntegratorSettings& settings, PathSt
     }
     Bsdf& bsdf = ctx.bsdf;
     ShadingPoint sp = world.shading_point(hit, dir);
-    world.plan(hit.object).shade(sp, ctx.scratch, bsdf);
+    const ClosurePlan& plan = world.plan(hit.object);
+    // has_media() first: scenes without media then read no per-object entry per hit.
+    const bool boundary = world.has_media() && world.has_medium(hit.object);
+    if (boundary && !plan.may_scatter() && !plan.may_emit()) return pass_boundary(p, hit, sp, dir);
+    plan.shade(sp, ctx.scratch, bsdf);
 
     // Emission towards the ray origin (one-sided, shading normal).
     if (!is_black(bsdf.emission) && dot(dir, sp.N) < 0) {
@@ -156,6 +272,7 @@ bool advance_path(const World& world, const IntegratorSettings& settings, PathSt
         }
         p.L += p.beta * bsdf.emission * w;
     }
+    if (boundary && bsdf.empty()) return pass_boundary(p, hit, sp, dir);
     // Crossing a transparent surface is no new segment (its own cap is kMaxPassThrough),
     // as in production tracers' separate transparent-bounce limits.
     if (p.depth + 1 >= settings.max_depth) {
@@ -164,12 +281,13 @@ bool advance_path(const World& world, const IntegratorSettings& settings, PathSt
         if (is_black(T) || ++p.passes > kMaxPassThrough) return false;
         p.beta *= T;
         p.passed_t += hit.t;
+        if (boundary) p.media.cross(hit.object, dir, sp.Ng);
         p.origin = offset_origin(sp, dir);
         return true;
     }
     if (bsdf.empty()) return false;
     Vec3 wi = -dir;
-    if (bsdf.has_smooth() && n_emitters > 0) sample_light(world, p, sp, wi, rng, ctx);
+    if (bsdf.has_smooth() && n_emitters > 0) sample_light(world, p, SurfaceVertex{sp, wi, hit.object}, rng, ctx);
 
     // BSDF sampling.
     BsdfSample bs;
@@ -188,17 +306,13 @@ bool advance_path(const World& world, const IntegratorSettings& settings, PathSt
         p.prev_delta = bs.delta;
         p.prev_pdf = bs.pdf;
     }
+    if (boundary) p.media.cross(hit.object, bs.wo, sp.Ng);
     p.origin = offset_origin(sp, bs.wo);
     p.dir = bs.wo;
     if (is_black(p.beta)) return false;
 
     if (bs.pass_through) return true;
-    // Russian roulette from the rr_depth-th interaction on.
-    if (p.depth + 1 >= settings.rr_depth) {
-        float q = std::min(0.95f, max_comp(p.beta) * p.eta_path * p.eta_path);
-        if (!(rng.next() < q)) return false;
-        p.beta = p.beta * (1.0f / q);
-    }
+    if (!survives_roulette(settings, p, rng)) return false;
     ++p.depth;
     return true;
 }

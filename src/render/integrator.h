@@ -14,10 +14,19 @@
 //  - Transparent lobes (cutouts, opacity) are no scattering vertex: a shadow ray passes
 //    such surfaces with their transparent weight, and a path sampled through one keeps
 //    the MIS state (pdf, distance) of the vertex before it.
+//  - Participating media (medium.h, medium_stack.h): a path tracks the media it is in.
+//    In a medium, the distance to the next scattering is sampled by the single-sample
+//    MIS over channels before the surface the ray found is taken; a scattering point is
+//    a vertex like a surface hit (light sample with shadow rays that multiply the
+//    transmittance of the media they cross, phase sampling, power-heuristic MIS, max
+//    depth and Russian roulette as above). The boundary of a medium whose surface
+//    closures give no lobe is index-matched: rays pass it straight, as a transparent
+//    surface, with no vertex (Mitsuba's "null" BSDF).
 #include <cstdint>
 
 #include "render/bsdf.h"
 #include "render/closure_plan.h"
+#include "render/medium_stack.h"
 #include "render/rng.h"
 #include "render/world.h"
 
@@ -38,20 +47,24 @@ struct IntegratorSettings {
 };
 
 // What reaches o + tmax d from o: 1 if nothing is hit, 0 at an opaque surface, the
-// product of the transparent weights of the surfaces passed otherwise.
-Rgb shadow_transmittance(const World& world, Vec3 o, Vec3 d, float tmax, TraceContext& ctx);
+// product of the transparent weights of the surfaces passed otherwise, times the
+// transmittance of the media crossed (the ray starts inside `media`; index-matched
+// medium boundaries let it pass).
+Rgb shadow_transmittance(const World& world, Vec3 o, Vec3 d, float tmax, TraceContext& ctx,
+                         MediumStack media = {});
 
 // One path in flight: what the integrator keeps between two ray queries, so that the
 // rays of many paths can be traced together (the renderer traces the paths of a pixel
 // block as packets). The path's random numbers come from its own Rng, so how paths are
 // interleaved does not change any path.
-struct PathState {
+struct PathState {  // start_path resets it field by field: a new field goes there too
     Vec3 origin, dir;  // the ray to trace next (no distance limit)
     Rgb L{0.0f}, beta{1.0f};
     float eta_path = 1, prev_pdf = 0;
     float passed_t = 0;  // distance from the last scattering vertex to the ray origin
     int depth = 0;       // scattering segments so far (segment k = depth + 1)
-    int passes = 0;      // transparent surfaces crossed in a row
+    int passes = 0;      // transparent surfaces (and index-matched boundaries) crossed in a row
+    MediumStack media;   // the media the ray starts in
     bool prev_delta = true;  // the camera ray: emission counts in full
     // The last vertex's light sample when only its visibility is left to test (scenes
     // without transparent surfaces): it adds shadow_contribution iff the ray is free.

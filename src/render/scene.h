@@ -41,6 +41,10 @@
 // Materials emit with `emission()` (radiance = its weight) or `uniform_edf(color)`:
 // one-sided, towards the shading normal. An emitter is also sampled for next-event
 // estimation, by area.
+//
+// Volume closures in a material are the homogeneous medium inside its (closed) object;
+// its surface closures are the boundary, index-matched when they give no lobe
+// (README "Participating media", medium.h for the coefficients).
 #include <cstdint>
 #include <functional>
 #include <memory>

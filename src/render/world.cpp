@@ -68,6 +68,17 @@ World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene
             throw MaterialError(obj, fmt::format("material of object '{}': {}", obj.name, e.what()));
         }
         has_pass_through_ = has_pass_through_ || plans_.back()->may_pass();
+        media_.push_back(nullptr);
+        if (plans_.back()->has_medium() && !m.positions.empty()) {
+            ShadingPoint sp;
+            sp.P = m.positions[0];
+            sp.N = sp.Ng = m.normals.empty() ? Vec3(0, 0, 1) : m.normals[0];
+            sp.I = -sp.N;
+            if (!m.uvs.empty()) sp.u = m.uvs[0], sp.v = m.uvs[1];
+            ShadeScratch scratch;
+            media_.back() = std::make_unique<Medium>(plans_.back()->medium(sp, scratch));
+            has_media_ = true;
+        }
         if (plans_.back()->may_emit()) {
             std::vector<float> areas(m.triangle_count());
             double total = 0;

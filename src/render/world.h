@@ -2,6 +2,8 @@
 // The traceable form of a Scene: one Embree 3 scene over every object's triangles,
 // each object's ClosurePlan, and the emitters (the environment and every object whose
 // material may emit, sampled uniformly by area for next-event estimation).
+// An object whose material has volume closures holds the homogeneous medium they give
+// (medium.h), evaluated once at the object's first vertex.
 #include <embree3/rtcore.h>
 
 #include <array>
@@ -63,6 +65,11 @@ public:
     const ClosurePlan& plan(uint32_t object) const { return *plans_[object]; }
     // Some object's closure is (partly) transparent: shadow rays must look at the hits.
     bool has_pass_through() const { return has_pass_through_; }
+    // Participating media: some object holds one (shadow rays then cross the media and
+    // the index-matched boundaries), and object's own.
+    bool has_media() const { return has_media_; }
+    bool has_medium(uint32_t object) const { return media_[object] != nullptr; }
+    const Medium& medium(uint32_t object) const { return *media_[object]; }
     const Environment& environment() const { return scene_.environment; }
     const Scene& scene() const { return scene_; }
 
@@ -92,7 +99,8 @@ private:
     std::vector<float> inv_area_;
     std::vector<std::vector<Vec3>> face_normals_;
     std::vector<std::vector<std::array<Vec3, 2>>> uv_tangents_;  // dPdu, dPdv per triangle
-    bool has_pass_through_ = false;
+    std::vector<std::unique_ptr<Medium>> media_;  // null: no medium inside
+    bool has_pass_through_ = false, has_media_ = false;
     bool empty_ = true;  // no triangle: every ray misses, Embree is not asked
 };
 
