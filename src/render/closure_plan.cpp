@@ -247,6 +247,24 @@ void evaluate_roots(const ClosurePlan::Impl& p, const ShadingPoint& sp, ShadeScr
 
 }  // namespace
 
+// walk() for a flat plan: the same lobes and weights, bit for bit. Here, beside its
+// only caller, and not in plan_flat.cpp with the flattening: it runs at every hit, and
+// inlined into shade() (forced: GCC declines on its own) shade() costs 10 % fewer
+// instructions on a diffuse scene (callgrind).
+[[gnu::always_inline]] inline void ClosurePlan::Impl::walk_flat(const Ctx& x) const {
+    Frame frame;
+    bool have_frame = false;
+    for (const FlatItem& f : flat) {
+        Rgb w(1.0f);
+        if (f.has_weight) w = w * nonneg_rgb(get(f.weight, x));
+        if (is_black(w)) continue;
+        x.bsdf->emission += w * f.emission;
+        if (!f.has_lobe) continue;
+        if (!have_frame) frame = shading_frame(x.sp->N), have_frame = true;
+        x.bsdf->add(frame, f.model, w * f.factor);
+    }
+}
+
 void ClosurePlan::shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsdf) const {
     const Impl& p = *impl_;
     bsdf.clear();

@@ -59,19 +59,4 @@ void ClosurePlan::Impl::build_flat() {
     use_flat = true;
 }
 
-// walk() for a flat plan: the same lobes and weights, bit for bit.
-void ClosurePlan::Impl::walk_flat(const Ctx& x) const {
-    Frame frame;
-    bool have_frame = false;
-    for (const FlatItem& f : flat) {
-        Rgb w(1.0f);
-        if (f.has_weight) w = w * nonneg_rgb(get(f.weight, x));
-        if (is_black(w)) continue;
-        x.bsdf->emission += w * f.emission;
-        if (!f.has_lobe) continue;
-        if (!have_frame) frame = shading_frame(x.sp->N), have_frame = true;
-        x.bsdf->add(frame, f.model, w * f.factor);
-    }
-}
-
 }  // namespace cl::render
