@@ -329,6 +329,17 @@ bool TextureCache::texel_exact(const float* s, const float* t, size_t n, int w, 
 // OIIO reports a file's read error once, to the thread that met it first: another
 // thread failing on the same broken file gets an empty message, so the path is always
 // named here (the message would otherwise depend on the thread timing).
+namespace {
+
+// A missing file with a missingcolor (OSL's rule): that colour at every point. True,
+// the lookup's success.
+bool fill_missing(const TextureOptions& o, size_t n, int nch, float* const* out) {
+    for (int c = 0; c < nch; ++c) std::fill(out[c], out[c] + n, o.missing[std::min(c, 3)]);
+    return true;
+}
+
+}  // namespace
+
 std::string TextureCache::lookup_error(const std::string& path, const char* what) const {
     std::string why = impl_->ts->geterror();
     while (!why.empty() && why.back() == '\n') why.pop_back();
@@ -341,11 +352,7 @@ bool TextureCache::lookup(int id, const TextureOptions& o, const ColorTransform*
                           const float* t, const float* const* derivs, int nch, float* const* out,
                           std::string& error, const LaneOptions* lane) {
     Impl::Entry& e = impl_->entries[size_t(id)];
-    if (!e.info.found) {
-        for (int c = 0; c < nch; ++c)
-            for (size_t i = 0; i < n; ++i) out[c][i] = o.missing[std::min(c, 3)];
-        return true;
-    }
+    if (!e.info.found) return fill_missing(o, n, nch, out);
     OIIO::TextureOpt opt = make_opt(o);
     OIIO::TextureSystem::Perthread* thread = impl_->ts->get_perthread_info();
     float r[4] = {0, 0, 0, 0};
@@ -369,11 +376,7 @@ bool TextureCache::lookup3d(int id, const TextureOptions& o, const ColorTransfor
                             const float* const P[3], int nch, float* const* out, std::string& error,
                             const LaneOptions* lane) {
     Impl::Entry& e = impl_->entries[size_t(id)];
-    if (!e.info.found) {
-        for (int c = 0; c < nch; ++c)
-            for (size_t i = 0; i < n; ++i) out[c][i] = o.missing[std::min(c, 3)];
-        return true;
-    }
+    if (!e.info.found) return fill_missing(o, n, nch, out);
     OIIO::TextureOpt opt = make_opt(o);
     OIIO::TextureSystem::Perthread* thread = impl_->ts->get_perthread_info();
     const Imath::V3f zero(0, 0, 0);
@@ -393,11 +396,7 @@ bool TextureCache::lookup3d(int id, const TextureOptions& o, const ColorTransfor
 bool TextureCache::environment(int id, const TextureOptions& o, const ColorTransform* cc, size_t n,
                                const float* const R[3], int nch, float* const* out, std::string& error) {
     Impl::Entry& e = impl_->entries[size_t(id)];
-    if (!e.info.found) {
-        for (int c = 0; c < nch; ++c)
-            for (size_t i = 0; i < n; ++i) out[c][i] = o.missing[std::min(c, 3)];
-        return true;
-    }
+    if (!e.info.found) return fill_missing(o, n, nch, out);
     OIIO::TextureOpt opt = make_opt(o);
     OIIO::TextureSystem::Perthread* thread = impl_->ts->get_perthread_info();
     const Imath::V3f zero(0, 0, 0);

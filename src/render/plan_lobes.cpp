@@ -56,6 +56,11 @@ void ClosurePlan::Impl::add_closure(const ClosureItem& ci, Rgb w, bool in_top, c
     Bsdf& b = *x.bsdf;
     auto frame_n = [&](uint32_t i) { return Frame(normal_arg(ci, i, x)); };
     auto rgb = [&](uint32_t i) { return nonneg_rgb(getv(ci, i, x)); };
+    // The microfacet lobe of arguments (N, U, rx, ry) from index k, untinted.
+    auto microfacet = [&](uint32_t k, MicrofacetKind dist, const FresnelParams& fr, bool refl, bool trans) {
+        return surface_lobe(Frame(normal_arg(ci, k, x), getv(ci, k + 1, x)), dist, getf(ci, k + 2, x),
+                            getf(ci, k + 3, x), fr, Rgb(1.0f), Rgb(1.0f), refl, trans);
+    };
     switch (ci.model) {
         case Model::Diffuse: b.add(Lobe{frame_n(0), DiffuseLobe{}}, w); break;
         case Model::OrenNayar: b.add(Lobe{frame_n(0), OrenNayarLobe{nonneg(getf(ci, 1, x)), false}}, w); break;
@@ -69,9 +74,7 @@ void ClosurePlan::Impl::add_closure(const ClosureItem& ci, Rgb w, bool in_top, c
             FresnelParams fr = dielectric_fresnel(getf(ci, 5, x));
             int refract = int(getf(ci, 6, x));
             bool refl = refract != 1, trans = refract >= 1;
-            b.add(surface_lobe(Frame(normal_arg(ci, 1, x), getv(ci, 2, x)), ci.dist, getf(ci, 3, x),
-                               getf(ci, 4, x), fr, Rgb(1.0f), Rgb(1.0f), refl, trans),
-                  w);
+            b.add(microfacet(1, ci.dist, fr, refl, trans), w);
             break;
         }
         case Model::Reflection: {
@@ -118,9 +121,7 @@ void ClosurePlan::Impl::add_closure(const ClosureItem& ci, Rgb w, bool in_top, c
             fr.mode = FresnelMode::Conductor;
             fr.cond_eta = rgb(4);
             fr.cond_k = rgb(5);
-            b.add(surface_lobe(Frame(normal_arg(ci, 0, x), getv(ci, 1, x)), ci.dist, getf(ci, 2, x),
-                               getf(ci, 3, x), fr, Rgb(1.0f), Rgb(1.0f), true, false),
-                  w);
+            b.add(microfacet(0, ci.dist, fr, true, false), w);
             break;
         }
         case Model::Schlick: {
@@ -135,9 +136,7 @@ void ClosurePlan::Impl::add_closure(const ClosureItem& ci, Rgb w, bool in_top, c
         }
         case Model::MultiGGXAniso: {
             FresnelParams fr;  // F = 1, tinted by C (single scattering only)
-            b.add(surface_lobe(Frame(normal_arg(ci, 0, x), getv(ci, 1, x)), MicrofacetKind::GGX,
-                               getf(ci, 2, x), getf(ci, 3, x), fr, Rgb(1.0f), Rgb(1.0f), true, false),
-                  w * rgb(4));
+            b.add(microfacet(0, MicrofacetKind::GGX, fr, true, false), w * rgb(4));
             break;
         }
         case Model::MultiGGXGlass: {
@@ -152,9 +151,7 @@ void ClosurePlan::Impl::add_closure(const ClosureItem& ci, Rgb w, bool in_top, c
             FresnelParams fr;
             fr.mode = FresnelMode::Schlick;
             fr.f0 = rgb(5);
-            b.add(surface_lobe(Frame(normal_arg(ci, 1, x), getv(ci, 2, x)), ci.dist, getf(ci, 3, x),
-                               getf(ci, 4, x), fr, Rgb(1.0f), Rgb(1.0f), true, false),
-                  w);
+            b.add(microfacet(1, ci.dist, fr, true, false), w);
             break;
         }
         case Model::Hair: {

@@ -129,18 +129,12 @@ TEST_CASE("noise(\"gabor\", ...) in a shader passes its options, parameters incl
     INFO(diag.format_all());
     REQUIRE(m);
     std::vector<TermId> roots = {m->outputs[0].value, m->outputs[1].value, m->outputs[2].value};
-    std::mt19937 rng(4);
-    std::uniform_real_distribution<float> d(-5.0f, 5.0f);
     const size_t n = 64;
-    std::vector<float> us(n), vs(n), P3[3];
-    for (auto& x : P3) x.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-        us[i] = d(rng), vs[i] = d(rng);
-        for (auto& x : P3) x[i] = d(rng);
-    }
-    Inputs in;
-    in.n = n, in.u = us.data(), in.v = vs.data();
-    for (int c = 0; c < 3; ++c) in.P[c] = P3[c].data();
+    const test::RandomLanes lanes(n, 4, -5.0f, 5.0f);
+    const std::vector<float>& us = lanes.u;
+    const std::vector<float>& vs = lanes.v;
+    const std::vector<float>(&P3)[3] = lanes.P;
+    const Inputs& in = lanes.in;
     auto out = test::run_roots(*m, roots, in);
     GaborOptions o;
     o.anisotropic = 1, o.direction[0] = 2, o.bandwidth = 2, o.impulses = 8;

@@ -145,18 +145,12 @@ TEST_CASE("noise() calls in a material evaluate like the scalar functions", "[ev
         m.call(Fn::Hashnoise, Type::Float, {P, u}),
         m.call(Fn::Noise, Type::Float, {m.const_string("usimplex"), u}),
     };
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<float> d(-8.0f, 8.0f);
     const size_t n = 300;
-    std::vector<float> us(n), vs(n), P3[3];
-    for (auto& x : P3) x.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-        us[i] = d(rng), vs[i] = d(rng);
-        for (auto& x : P3) x[i] = d(rng);
-    }
-    Inputs in;
-    in.n = n, in.u = us.data(), in.v = vs.data();
-    for (int c = 0; c < 3; ++c) in.P[c] = P3[c].data();
+    const test::RandomLanes lanes(n, 3, -8.0f, 8.0f);
+    const std::vector<float>& us = lanes.u;
+    const std::vector<float>& vs = lanes.v;
+    const std::vector<float>(&P3)[3] = lanes.P;
+    const Inputs& in = lanes.in;
     auto out = test::run_roots(m, roots, in);
     for (size_t i = 0; i < n; ++i) {
         float p[4] = {P3[0][i], P3[1][i], P3[2][i], us[i]}, uv[2] = {us[i], vs[i]}, per[3] = {2, 3, 4};
