@@ -2,6 +2,7 @@
 
 #include <cfloat>
 #include <cmath>
+#include <type_traits>
 
 namespace cl::render {
 namespace {
@@ -31,6 +32,31 @@ void Bsdf::add(const Frame& frame, const LobeModel& model, Rgb weight) {
     e.weight = weight;
     e.delta = e.lobe.is_delta();
     e.pass_through = std::holds_alternative<TransparentLobe>(model);
+    e.side = scattering_side(model);
+}
+
+// Conservative: a model not listed here is taken to scatter from any direction, which
+// costs at most a wasted evaluation, never energy. Each listed model's albedo() is 0
+// where the test in prepare() fails. It can be 0 where the test passes too (refraction
+// only, beyond the critical angle of the macro normal, where the tabulated split says
+// 0 but rough microfacets still refract some light): the lobe is then sampled as is.
+Bsdf::Side Bsdf::scattering_side(const LobeModel& model) {
+    return std::visit(
+        [](const auto& m) -> Side {
+            using M = std::decay_t<decltype(m)>;
+            if constexpr (std::is_same_v<M, DiffuseLobe> || std::is_same_v<M, OrenNayarLobe> ||
+                          std::is_same_v<M, BurleyLobe> || std::is_same_v<M, SheenLobe> ||
+                          std::is_same_v<M, PhongLobe> || std::is_same_v<M, WardLobe>) {
+                return Side::Above;
+            } else if constexpr (std::is_same_v<M, TranslucentLobe>) {
+                return Side::EitherNonGrazing;
+            } else if constexpr (std::is_same_v<M, MicrofacetLobe> || std::is_same_v<M, SpecularLobe>) {
+                return m.transmit ? Side::EitherNonGrazing : Side::Above;
+            } else {
+                return Side::Any;
+            }
+        },
+        model);
 }
 
 Rgb Bsdf::transmittance() const {
@@ -50,6 +76,18 @@ void Bsdf::prepare(Vec3 wi) {
     total_select_ = 0;
     smooth_prob_ = 0;
     smooth_count_ = 0;
+    if (count_ == 1) {
+        // One lobe: probability 1 wherever it scatters (any positive probability is
+        // unbiased; the albedo would only rescale it to 1).
+        Entry& e = entries_[0];
+        const float z = dot(wi, e.lobe.frame.n);  // the local z of Frame::to_local
+        const bool scatters = e.side == Side::Any || (e.side == Side::Above ? z > 0 : z != 0);
+        e.select = scatters ? 1.0f : 0.0f;
+        total_select_ = e.select;
+        smooth_count_ = e.delta ? 0 : 1;
+        smooth_prob_ = e.delta ? 0.0f : e.select;
+        return;
+    }
     for (size_t i = 0; i < count_; ++i) {
         Entry& e = entries_[i];
         float s = average(e.weight * e.lobe.albedo(wi));
@@ -85,6 +123,19 @@ Rgb Bsdf::eval(Vec3 wi, Vec3 wo, float* pdf) const {
 
 bool Bsdf::sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
     if (!(total_select_ > 0)) return false;
+    if (count_ == 1) {  // chosen with probability 1 (prepare): the lobe's sample as is
+        const Entry& e = entries_[0];
+        LobeSample ls;
+        if (!e.lobe.sample(wi, u, ls)) return false;
+        s.wo = ls.wo;
+        s.eta = ls.eta;
+        s.delta = ls.delta;
+        s.pass_through = ls.pass_through;
+        s.pdf = ls.delta ? 0.0f : ls.pdf;
+        if (!ls.delta && !(s.pdf > 0)) return false;
+        s.weight = saturate(e.weight * ls.weight);
+        return is_finite(s.weight);
+    }
     size_t pick = count_;
     float acc = 0;
     for (size_t i = 0; i < count_; ++i) {

@@ -3,6 +3,8 @@
 // closure), plus the emitted radiance. Lobes are chosen with probability proportional
 // to weight x albedo; eval and pdf sum over the non-delta lobes (one-sample MIS over
 // the mixture), so every lobe's sampling can be combined with light sampling.
+// A single lobe (the common case) is chosen with probability 1 when the viewer is on a
+// side it scatters from: no albedo, no selection CDF.
 #include <array>
 #include <cstddef>
 
@@ -54,13 +56,18 @@ public:
     size_t dropped = 0;  // lobes beyond kMaxLobes
 
 private:
+    // From which side of the lobe's normal a viewer direction can scatter at all (its
+    // albedo is 0 elsewhere): what a single lobe's selection needs instead of the albedo.
+    enum class Side : uint8_t { Above, EitherNonGrazing, Any };
     struct Entry {
         Lobe lobe;
         Rgb weight;
         float select = 0;  // probability of being chosen
         bool delta = false;
         bool pass_through = false;
+        Side side = Side::Any;
     };
+    static Side scattering_side(const LobeModel& model);
     std::array<Entry, kMaxLobes> entries_;
     size_t count_ = 0;
     float total_select_ = 0, smooth_prob_ = 0;

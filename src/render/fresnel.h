@@ -43,26 +43,36 @@ inline float fresnel_conductor(float c, float eta, float k) {
     float rp = rp_den > 0 ? rs * rp_num / rp_den : rs;
     return clamp01(0.5f * (rs + rp));
 }
-// The three channels at once: the scalar formula above, operation for operation, in
-// the lanes of one SSE register (IEEE per lane, so the result is bit-identical to
-// three scalar calls; tests/render/test_fresnel.cpp checks that). It is the hottest
-// function of rough conductors: two square roots and two divisions per channel.
+// The three channels at once, in the lanes of one SSE register: the scalar formula
+// above with its two divisions folded into one, 0.5 (rs + rp) = 0.5 rs_num (rp_den +
+// rp_num) / (rs_den rp_den), and rp_den + rp_num = 2 (a2b2 c^2 + s2^2). It agrees with
+// the scalar form to float rounding (tests/render/test_fresnel.cpp); where the product
+// of the denominators is not a positive finite float (IORs beyond 1e9, Inf, NaN or
+// zero) the lanes take the scalar form's two divisions instead. It is the hottest
+// function of rough conductors.
 inline Rgb fresnel_conductor(float c, Rgb eta, Rgb k) {
     using F4 = float __attribute__((vector_size(16)));
     c = std::min(1.0f, std::fabs(c));
     const float c2 = c * c, s2 = 1.0f - c2, two_c = 2.0f * c, s2s2 = s2 * s2;
     const F4 e = {eta.x, eta.y, eta.z, eta.x}, kk = {k.x, k.y, k.z, k.x};  // lane 3 repeats lane 0
-    const F4 zero = {0, 0, 0, 0}, one = zero + 1.0f;
+    const F4 zero = {0, 0, 0, 0}, one = zero + 1.0f, fmax = zero + 3.40282347e38f;
     F4 t1 = e * e - kk * kk - s2;
     F4 q = t1 * t1 + 4.0f * e * e * kk * kk;
     F4 a2b2 = F4(_mm_sqrt_ps(__m128(zero < q ? q : zero)));  // std::max(0, q): NaN -> 0
     F4 h = 0.5f * (a2b2 + t1);
     F4 a = F4(_mm_sqrt_ps(__m128(zero < h ? h : zero)));
     F4 rs_num = a2b2 + c2 - two_c * a, rs_den = a2b2 + c2 + two_c * a;
-    F4 rs = rs_den > zero ? rs_num / rs_den : one;
-    F4 rp_num = a2b2 * c2 + s2s2 - two_c * a * s2, rp_den = a2b2 * c2 + s2s2 + two_c * a * s2;
-    F4 rp = rp_den > zero ? rs * rp_num / rp_den : rs;
-    F4 r = 0.5f * (rs + rp);
+    F4 rp_half = a2b2 * c2 + s2s2, rp_cross = two_c * a * s2;
+    F4 rp_den = rp_half + rp_cross;
+    F4 den = rs_den * rp_den;
+    F4 r;
+    if (_mm_movemask_ps(__m128((den > zero) & (den <= fmax))) == 0xF) {
+        r = rs_num * rp_half / den;  // 0.5 rs_num (2 rp_half) / den
+    } else {
+        F4 rs = rs_den > zero ? rs_num / rs_den : one;
+        F4 rp = rp_den > zero ? rs * (rp_half - rp_cross) / rp_den : rs;
+        r = 0.5f * (rs + rp);
+    }
     r = zero < r ? r : zero;  // clamp01, as std::min(1, std::max(0, r))
     r = r < one ? r : one;
     return {r[0], r[1], r[2]};

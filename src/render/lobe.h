@@ -144,6 +144,22 @@ struct FresnelParams {
     Rgb split(Vec3 wi, bool reflect, bool transmit, Rgb rt, Rgb tt) const;
 };
 
+// Inline: it runs two to three times per microfacet vertex, from several lobes' files.
+inline Rgb FresnelParams::eval(float c, float eta_rel) const {
+    switch (mode) {
+        case FresnelMode::One: return Rgb(1.0f);
+        case FresnelMode::Dielectric: return Rgb(fresnel_dielectric(c, eta_rel));
+        case FresnelMode::Conductor: return fresnel_conductor(c, cond_eta, cond_k);
+        case FresnelMode::Schlick: {
+            // Beyond the critical angle of the derived IOR, everything reflects.
+            if (eta_rel < 1.0f && fresnel_dielectric(c, eta_rel) >= 1.0f) return Rgb(1.0f);
+            Rgb f = fresnel_schlick(c, f0, f90, exponent);
+            return {clamp01(f.x), clamp01(f.y), clamp01(f.z)};
+        }
+    }
+    return Rgb(1.0f);
+}
+
 // Rough reflection and/or transmission on a microfacet distribution (Walter et al.
 // 2007), visible-normal sampled. Two-sided when it transmits (eta inverts from below).
 struct MicrofacetLobe {

@@ -20,21 +20,6 @@ inline float ior_from_f0(float f0) {
 
 }  // namespace
 
-Rgb FresnelParams::eval(float c, float eta_rel) const {
-    switch (mode) {
-        case FresnelMode::One: return Rgb(1.0f);
-        case FresnelMode::Dielectric: return Rgb(fresnel_dielectric(c, eta_rel));
-        case FresnelMode::Conductor: return fresnel_conductor(c, cond_eta, cond_k);
-        case FresnelMode::Schlick: {
-            // Beyond the critical angle of the derived IOR, everything reflects.
-            if (eta_rel < 1.0f && fresnel_dielectric(c, eta_rel) >= 1.0f) return Rgb(1.0f);
-            Rgb f = fresnel_schlick(c, f0, f90, exponent);
-            return {clamp01(f.x), clamp01(f.y), clamp01(f.z)};
-        }
-    }
-    return Rgb(1.0f);
-}
-
 // Schlick derives the refraction IOR from f0 (MaterialX).
 float FresnelParams::refraction_eta() const {
     if (mode == FresnelMode::Schlick) return ior_from_f0(average(f0));
@@ -67,9 +52,12 @@ float MicrofacetLobe::reflect_prob(Rgb F) const {
 
 // f |cos_o| and the sampling density at once: the half vector, D, G1(wi) and F serve
 // both, and eval() and pdf() below are this function, so the mixture's NEE value and
-// the lobe's own are the same numbers. Reflection: f |cos_o| = F D G / (4 wi.z),
-// density D_wi(h) / (4 wo.h); transmission: Walter's form in radiance (the eta^2 of the
-// numerator cancels the 1/eta^2 radiance scaling), density D_wi(h) eta^2 |wo.h| / denom^2.
+// the lobe's own are the same numbers. Reflection: density D_wi(h) / (4 wo.h) =
+// G1(wi) D / (4 wi.z) (wi.h = wo.h), and f |cos_o| = F D G1(wi) G1(wo) / (4 wi.z) is
+// that density times F G1(wo). Transmission: Walter's form in radiance (the eta^2 of
+// the numerator cancels the 1/eta^2 radiance scaling), density D_wi(h) eta^2 |wo.h| /
+// denom^2, and f |cos_o| is that density times (1 - F) G1(wo) / eta^2.
+// sample() uses the same factorisation at the sampled normal (weight = the factor).
 Rgb MicrofacetLobe::eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
     *pdf = 0;
     float eta = fresnel.refraction_eta();
@@ -84,15 +72,13 @@ Rgb MicrofacetLobe::eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
         if (!reflect) return Rgb(0.0f);
         Vec3 h = normalize(wi + wo);
         float wih = dot(wi, h);
+        if (!(wih > 0)) return Rgb(0.0f);  // wo = -wi: no half vector
         Rgb F = fresnel.eval(wih, eta);
-        float d = mf.D(h), g1i = mf.G1(wi, h);
-        float v = d * (g1i * mf.G1(wo, h)) / (4.0f * wi.z);
-        float woh = dot(wo, h);
-        if (woh > 0 && wih > 0) {
-            float pr = transmit ? reflect_prob(F) : 1.0f;
-            float p = pr * (g1i * wih * d / wi.z) / (4.0f * woh);
-            *pdf = std::isfinite(p) ? p : 0.0f;
-        }
+        float pr = transmit ? reflect_prob(F) : 1.0f;
+        float density = mf.D(h) * mf.G1(wi, h) / (4.0f * wi.z);
+        float v = density * mf.G1(wo, h);
+        float p = pr * density;
+        *pdf = std::isfinite(p) ? p : 0.0f;
         return std::isfinite(v) ? refl_tint * F * v : Rgb(0.0f);
     }
     if (!transmit || eta == 1.0f) return Rgb(0.0f);
@@ -114,6 +100,9 @@ Rgb MicrofacetLobe::eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
     return trans_tint * (Rgb(1.0f) - F) * v;
 }
 
+// The visible normal m is the half vector of the sampled pair, so the density and the
+// weight follow from D(m), G1(wi, m), G1(wo, m) and F(wi.m) alone (see eval_pdf): no
+// second half vector and no second Fresnel term.
 bool MicrofacetLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
     float eta = fresnel.refraction_eta();
     bool flipped = wi.z < 0;
@@ -126,30 +115,38 @@ bool MicrofacetLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
     Vec3 m = mf.sample_visible(wi, u.x, u.y);
     float wim = dot(wi, m);
     if (wim <= 0) return false;
-    // F only splits reflection from transmission: a one-sided lobe needs none here.
-    float pr = reflect && transmit ? reflect_prob(fresnel.eval(wim, eta)) : (reflect ? 1.0f : 0.0f);
+    // A dielectric's F comes with the refracted cosine: one evaluation serves both.
+    float ct = -1.0f;  // not computed yet
+    Rgb F = fresnel.mode == FresnelMode::Dielectric ? Rgb(fresnel_dielectric(wim, eta, &ct)) : fresnel.eval(wim, eta);
+    float pr = transmit ? reflect_prob(F) : (reflect ? 1.0f : 0.0f);
+    // D_wi(m) = G1(wi, m) wi.m D(m) / wi.z, the density of m.
+    float d = mf.D(m), g1i = mf.G1(wi, m);
     Vec3 wo;
-    s.eta = 1;
+    Rgb weight;
+    float pdf;
     if (u.z < pr) {
         wo = cl::render::reflect(wi, m);
         if (wo.z <= 0) return false;
+        pdf = pr * (g1i * d / (4.0f * wi.z));
+        weight = refl_tint * F * (mf.G1(wo, m) / pr);
+        s.eta = 1;
     } else {
-        if (eta == 1.0f) {
-            wo = -wi;
-        } else {
-            float ct;
-            if (fresnel_dielectric(wim, eta, &ct) >= 1.0f) return false;  // total internal reflection
-            wo = normalize(-wi * (1.0f / eta) + (wim / eta - ct) * m);
-        }
+        if (eta == 1.0f) return false;  // straight through: no density (eval_pdf's 0)
+        if (ct < 0 ? fresnel_dielectric(wim, eta, &ct) >= 1.0f : F.x >= 1.0f) return false;  // total internal reflection
+        wo = normalize(-wi * (1.0f / eta) + (wim / eta - ct) * m);
         if (wo.z >= 0) return false;
+        float wom = dot(wo, m);
+        if (wom >= 0) return false;
+        float denom = wim + eta * wom;
+        float pt = 1.0f - pr;
+        pdf = pt * (g1i * wim * d / wi.z) * (eta * eta * std::fabs(wom) / (denom * denom));
+        weight = trans_tint * (Rgb(1.0f) - F) * (mf.G1(wo, m) / (pt * eta * eta));
         s.eta = eta;
     }
-    Vec3 wi_orig = flipped ? flip_z(wi) : wi, wo_orig = flipped ? flip_z(wo) : wo;
-    s.wo = wo_orig;
-    // finish_smooth_sample with the fused eval_pdf (the same values, computed once).
-    Rgb f = eval_pdf(wi_orig, wo_orig, &s.pdf);
-    if (!(s.pdf > 0)) return false;
-    s.weight = f * (1.0f / s.pdf);
+    if (!(pdf > 0) || !std::isfinite(pdf)) return false;
+    s.wo = flipped ? flip_z(wo) : wo;
+    s.pdf = pdf;
+    s.weight = weight;
     s.delta = false;
     return is_finite(s.weight);
 }

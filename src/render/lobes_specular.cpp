@@ -16,9 +16,19 @@ bool SpecularLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
     }
     float c = wi.z * sign;
     if (c <= 0) return false;
-    Rgb F = fresnel.eval(c, eta);
+    // A dielectric's F comes with the refracted cosine. Other modes need the dielectric
+    // test only where total internal reflection can happen (eta < 1) or transmission
+    // needs the cosine: not for a mirror seen from outside.
     float ct = c;
-    bool tir = fresnel_dielectric(c, eta, &ct) >= 1.0f && eta != 1.0f;
+    Rgb F;
+    bool tir = false;
+    if (fresnel.mode == FresnelMode::Dielectric) {
+        F = Rgb(fresnel_dielectric(c, eta, &ct));
+        tir = F.x >= 1.0f && eta != 1.0f;
+    } else {
+        F = fresnel.eval(c, eta);
+        if (transmit || eta < 1.0f) tir = fresnel_dielectric(c, eta, &ct) >= 1.0f && eta != 1.0f;
+    }
     if (tir) F = Rgb(1.0f);
     // Choose reflection with probability proportional to its share of the energy.
     float r = reflect ? average(F * refl_tint) : 0.0f;

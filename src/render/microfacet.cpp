@@ -68,17 +68,27 @@ void beckmann_visible_slopes(float cos_theta, float u1, float u2, float* sx, flo
 }  // namespace
 
 Microfacet::Microfacet(MicrofacetKind k, float alpha_x, float alpha_y)
-    : kind(k), ax(std::max(alpha_x, 1e-7f)), ay(std::max(alpha_y, 1e-7f)) {}
+    : kind(k), ax(std::max(alpha_x, 1e-7f)), ay(std::max(alpha_y, 1e-7f)) {
+    ax2_ = ax * ax;
+    ay2_ = ay * ay;
+    inv_ax2_ = 1.0f / ax2_;
+    inv_ay2_ = 1.0f / ay2_;
+    inv_pi_axay_ = 1.0f / (kPi * ax * ay);
+}
 
 float Microfacet::D(Vec3 m) const {
     if (m.z <= 0) return 0.0f;
     float c2 = m.z * m.z;
-    float ex = m.x * m.x / (ax * ax), ey = m.y * m.y / (ay * ay);
+    float ex = m.x * m.x * inv_ax2_, ey = m.y * m.y * inv_ay2_;
     float d;
     if (kind == MicrofacetKind::GGX) {
         float t = ex + ey + c2;
-        d = 1.0f / (kPi * ax * ay * t * t);
+        d = inv_pi_axay_ / (t * t);
     } else {
+        // As before the GGX rewrite, operation for operation: the exponential's tail is
+        // denormal where the divisions' order matters.
+        ex = m.x * m.x / (ax * ax);
+        ey = m.y * m.y / (ay * ay);
         d = std::exp(-(ex + ey) / c2) / (kPi * ax * ay * c2 * c2);
     }
     // Tiny alphas overflow the peak; the caller treats those as delta lobes.
@@ -91,7 +101,7 @@ float Microfacet::lambda(Vec3 v) const {
     if (s2 <= 0) return 0.0f;
     if (c2 <= 0) return 1e30f;
     // Alpha in the direction of v's azimuth (projected roughness).
-    float a2 = (v.x * v.x * ax * ax + v.y * v.y * ay * ay) / s2;
+    float a2 = (v.x * v.x * ax2_ + v.y * v.y * ay2_) / s2;
     float tan2 = s2 / c2;
     if (kind == MicrofacetKind::GGX) return 0.5f * (std::sqrt(1.0f + a2 * tan2) - 1.0f);
     float a = 1.0f / std::sqrt(a2 * tan2);  // Beckmann: rational approximation (Walter 2007)
@@ -101,6 +111,11 @@ float Microfacet::lambda(Vec3 v) const {
 
 float Microfacet::G1(Vec3 v, Vec3 m) const {
     if (dot(v, m) * v.z <= 0) return 0.0f;
+    if (kind == MicrofacetKind::GGX) {
+        // 1/(1+Lambda) with Lambda = (sqrt(1 + (ax^2 vx^2 + ay^2 vy^2) / vz^2) - 1) / 2.
+        const float c = std::fabs(v.z);
+        return 2.0f * c / (c + std::sqrt(v.z * v.z + v.x * v.x * ax2_ + v.y * v.y * ay2_));
+    }
     return 1.0f / (1.0f + lambda(v));
 }
 

@@ -2,9 +2,11 @@
 // reciprocity, the albedo() estimate, and the extremes grid.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <set>
+#include <type_traits>
 
 #include "chi2.h"
 #include "lobe_catalog.h"
@@ -248,4 +250,140 @@ TEST_CASE("bsdf: single-lobe sample agrees with the mixture eval and pdf", "[lob
         }
     }
     CHECK(checked > 1000);
+}
+
+namespace {
+
+// The Smith G1 and D of microfacet.cpp before their rewrite (session 7): Lambda from
+// the projected alpha and tan^2, G1 = 1 / (1 + Lambda), divisions by alpha^2. The
+// closed forms must give these values to float rounding.
+float g1_reference(const Microfacet& mf, Vec3 v, Vec3 m) {
+    if (dot(v, m) * v.z <= 0) return 0.0f;
+    float c2 = v.z * v.z, s2 = std::max(0.0f, 1.0f - c2);
+    if (s2 <= 0) return 1.0f;
+    if (c2 <= 0) return 0.0f;
+    float a2 = (v.x * v.x * mf.ax * mf.ax + v.y * v.y * mf.ay * mf.ay) / s2, tan2 = s2 / c2, lambda;
+    if (mf.kind == MicrofacetKind::GGX) {
+        lambda = 0.5f * (std::sqrt(1.0f + a2 * tan2) - 1.0f);
+    } else {
+        float a = 1.0f / std::sqrt(a2 * tan2);
+        lambda = a >= 1.6f ? 0.0f : (1.0f - 1.259f * a + 0.396f * a * a) / (3.535f * a + 2.181f * a * a);
+    }
+    return 1.0f / (1.0f + lambda);
+}
+
+float d_reference(const Microfacet& mf, Vec3 m) {
+    if (m.z <= 0) return 0.0f;
+    float c2 = m.z * m.z, ex = m.x * m.x / (mf.ax * mf.ax), ey = m.y * m.y / (mf.ay * mf.ay), d;
+    if (mf.kind == MicrofacetKind::GGX) {
+        float t = ex + ey + c2;
+        d = 1.0f / (kPi * mf.ax * mf.ay * t * t);
+    } else {
+        d = std::exp(-(ex + ey) / c2) / (kPi * mf.ax * mf.ay * c2 * c2);
+    }
+    return std::isfinite(d) ? d : 0.0f;
+}
+
+}  // namespace
+
+TEST_CASE("microfacet: closed-form G1 and D equal the former Lambda forms", "[lobes][microfacet]") {
+    Rng rng(31, 6);
+    size_t compared = 0;
+    for (MicrofacetKind kind : {MicrofacetKind::GGX, MicrofacetKind::Beckmann})
+        for (float ax : {1e-7f, 1e-3f, 0.05f, 0.3f, 1.0f})
+            for (float ay : {ax, 0.5f * ax + 0.05f}) {
+                Microfacet mf(kind, ax, ay);
+                for (int k = 0; k < 400; ++k) {
+                    // Cosines from 1e-7 to 1, so grazing directions are in the grid.
+                    float c = k < 4 ? std::array<float, 4>{1e-7f, 1e-3f, 0.999999f, 1.0f}[k] : rng.next();
+                    Vec3 v = dir_from_cos(c, kTwoPi * rng.next());
+                    Vec3 m = normalize(Vec3(rng.next() - 0.5f, rng.next() - 0.5f, rng.next() + 0.01f));
+                    INFO("kind " << int(kind) << " ax " << ax << " ay " << ay << " cos " << c);
+                    REQUIRE(mf.G1(v, m) == Approx(g1_reference(mf, v, m)).epsilon(2e-6).margin(1e-7));
+                    REQUIRE(mf.D(m) == Approx(d_reference(mf, m)).epsilon(2e-6).margin(1e-30));
+                    ++compared;
+                }
+            }
+    CHECK(compared == 2 * 5 * 2 * 400);
+    // Normal incidence has no masking; a horizon direction is fully masked.
+    Microfacet ggx(MicrofacetKind::GGX, 0.3f, 0.3f);
+    CHECK(ggx.G1(Vec3(0, 0, 1), Vec3(0, 0, 1)) == 1.0f);
+    CHECK(ggx.G1(Vec3(1, 0, 0), normalize(Vec3(0.1f, 0, 1))) == 0.0f);
+}
+
+// sample() computes its weight and density at the sampled visible normal, without
+// eval_pdf's second half vector and Fresnel term: they must be eval_pdf's numbers at
+// the sampled direction, from both sides, at every roughness and IOR of the grid.
+TEST_CASE("microfacet: sample's weight and pdf equal eval_pdf at the sampled direction", "[lobes][microfacet]") {
+    Rng rng(37, 8);
+    size_t compared = 0, transmitted = 0;
+    for (float rough : {1e-3f, 0.05f, 0.3f, 1.0f})
+        for (float ior : {1.0001f, 1.5f, 50.0f})
+            for (const NamedLobe& l : lobe_catalog(rough, ior)) {
+                const auto* m = std::get_if<MicrofacetLobe>(&l.model);
+                if (!m) continue;
+                for (int k = 0; k < 200; ++k) {
+                    float c = 0.02f + 0.98f * rng.next();
+                    Vec3 wi = dir_from_cos(m->transmit && (k & 1) ? -c : c, kTwoPi * rng.next());
+                    LobeSample s;
+                    if (!m->sample(wi, Vec3(rng.next(), rng.next(), rng.next()), s)) continue;
+                    // eval_pdf rebuilds the refraction half vector from wi + eta wo, which
+                    // cancels as eta -> 1 (the wo of a near-index-matched smooth surface is
+                    // almost -wi): there it is the less accurate side, so it is not the
+                    // reference. sample() uses the sampled normal itself.
+                    const float eta_i = wi.z > 0 ? m->fresnel.refraction_eta() : 1.0f / m->fresnel.refraction_eta();
+                    if (s.wo.z * wi.z < 0 && length(wi + s.wo * eta_i) < 0.05f) continue;
+                    float pdf = -1;
+                    Rgb f = m->eval_pdf(wi, s.wo, &pdf);
+                    INFO(l.name << " rough " << rough << " ior " << ior << " wi.z " << wi.z << " wo.z " << s.wo.z);
+                    REQUIRE(pdf > 0);
+                    // At alpha 1e-3 D varies on the scale of the half vector's rounding.
+                    const double tol = rough < 0.01f ? 1e-2 : 1e-3;
+                    REQUIRE(s.pdf == Approx(pdf).epsilon(tol));
+                    for (int ch = 0; ch < 3; ++ch) REQUIRE(s.weight[ch] == Approx(f[ch] / pdf).epsilon(tol).margin(1e-6));
+                    REQUIRE(s.eta == (s.wo.z * wi.z < 0 ? eta_i : 1.0f));
+                    if (s.wo.z * wi.z < 0) ++transmitted;
+                    ++compared;
+                }
+            }
+    CHECK(compared > 10000);
+    CHECK(transmitted > 1000);
+}
+
+// A single lobe is picked with probability 1 wherever it scatters, without its albedo:
+// it must never be dropped where the albedo is positive, and a one-sided lobe must be
+// dropped below its horizon (an empty BSDF there, as the albedo-weighted choice gave).
+TEST_CASE("bsdf: a single lobe is selected exactly where its albedo is positive", "[lobes]") {
+    size_t checked = 0;
+    for (const NamedLobe& l : lobe_catalog(0.3f, 1.5f)) {
+        const Frame frame(normalize(Vec3(0.2f, -0.1f, 1.0f)));
+        const Lobe lobe{frame, l.model};
+        for (float c : {-0.7f, -1e-7f, 0.0f, 1e-7f, 0.5f, 1.0f}) {
+            Vec3 wi = frame.to_world(dir_from_cos(c, 0.8f));
+            Bsdf bsdf;
+            bsdf.clear();
+            bsdf.add(lobe, Rgb(0.6f));
+            bsdf.prepare(wi);
+            const float a = average(lobe.albedo(wi));
+            INFO(l.name << " cos " << c << " albedo " << a);
+            if (a > 0) REQUIRE_FALSE(bsdf.empty());
+            // Reflection-only models: nothing from below or along the horizon.
+            const bool one_sided = std::visit(
+                [](const auto& m) {
+                    using M = std::decay_t<decltype(m)>;
+                    if constexpr (std::is_same_v<M, MicrofacetLobe> || std::is_same_v<M, SpecularLobe>)
+                        return !m.transmit;
+                    else
+                        return !std::is_same_v<M, TranslucentLobe> && !std::is_same_v<M, TransparentLobe> &&
+                               !std::is_same_v<M, ChiangHairLobe> && !std::is_same_v<M, CyclesHairLobe>;
+                },
+                l.model);
+            if (one_sided && dot(wi, frame.n) <= 0) {
+                REQUIRE(a <= 0);
+                REQUIRE(bsdf.empty());
+            }
+            ++checked;
+        }
+    }
+    CHECK(checked > 100);
 }
