@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -186,6 +187,8 @@ ClosurePlan::ClosurePlan(const Material& m, const eval::CompileOptions& opt) : i
         p.textures = PlanTextures::recognise(*p.program);
     }
     p.build_flat();
+    p.build_fixed();
+    for (const Impl::Item& it : p.items) p.reads_tangents = p.reads_tangents || it.c.model == Model::Hair;
     p.m = nullptr;
     p.node_of.clear();
     p.root_of.clear();
@@ -200,6 +203,9 @@ bool ClosurePlan::may_scatter() const { return impl_->scatters; }
 bool ClosurePlan::may_pass() const { return impl_->passes; }
 bool ClosurePlan::has_medium() const { return impl_->volumes; }
 bool ClosurePlan::varies() const { return impl_->program != nullptr; }
+bool ClosurePlan::fixed() const { return impl_->fixed; }
+Rgb ClosurePlan::fixed_emission() const { return impl_->fixed_emission; }
+bool ClosurePlan::reads_surface_params() const { return impl_->program != nullptr || impl_->reads_tangents; }
 bool ClosurePlan::reads_texels() const { return impl_->textures.has_value(); }
 const std::vector<std::string>& ClosurePlan::notes() const { return impl_->notes; }
 size_t ClosurePlan::nonfinite_count() const { return impl_->nonfinite.load(); }
@@ -268,6 +274,15 @@ void evaluate_roots(const ClosurePlan::Impl& p, const ShadingPoint& sp, ShadeScr
 void ClosurePlan::shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsdf) const {
     const Impl& p = *impl_;
     bsdf.clear();
+    if (p.fixed) {
+        bsdf.emission = p.fixed_emission;
+        if (!p.fixed_lobes.empty()) {
+            const Frame frame = Impl::shading_frame(sp.N);
+            for (const Impl::FixedLobe& l : p.fixed_lobes) bsdf.add(frame, l.model, l.weight);
+        }
+        bsdf.prepare(-sp.I);
+        return;
+    }
     evaluate_roots(p, sp, scratch);
     Impl::Ctx x{&sp, scratch.values.data(), -sp.I, &bsdf};
     if (p.use_flat)

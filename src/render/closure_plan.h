@@ -60,6 +60,14 @@ public:
     // per object). Empty when has_medium() is false.
     Medium medium(const ShadingPoint& sp, ShadeScratch& scratch) const;
     bool varies() const;          // needs the evaluator per hit
+    // The same lobes, weights and emission at every hit (no evaluator, constant
+    // weights): only the lobes' frame follows N. fixed_emission() is then the emission
+    // at any point, so a light sample needs no shade().
+    bool fixed() const;
+    Rgb fixed_emission() const;
+    // shade() reads the point's u, v, dPdu or dPdv (else World::shading_point may
+    // leave them unset).
+    bool reads_surface_params() const;
     bool reads_texels() const;    // its roots are texture(u, v) lookups it serves itself (plan_textures.h)
     const std::vector<std::string>& notes() const;
     size_t nonfinite_count() const;  // non-finite weights or arguments seen (guarded to 0)

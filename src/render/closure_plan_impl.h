@@ -142,6 +142,22 @@ struct ClosurePlan::Impl {
     std::vector<FlatItem> flat;
     bool use_flat = false;
 
+    // ---- fixed plans -----------------------------------------------------------------
+    // A flat plan with no evaluator program and constant item weights gives the same
+    // lobes, weights and emission at every hit: only the frame follows N. Its lobes and
+    // emission are computed once (as walk_flat would, bit for bit), so a hit only
+    // frames them, and a light sample reads the emission without shading.
+    struct FixedLobe {
+        LobeModel model;
+        Rgb weight;
+    };
+    std::vector<FixedLobe> fixed_lobes;
+    Rgb fixed_emission{0.0f};
+    bool fixed = false;
+    void build_fixed();
+    // Some closure reads u, v, dPdu or dPdv outside the program (hair's fibre frame).
+    bool reads_tangents = false;
+
     // The frame add_closure gives a lobe whose normal argument is N.
     static Frame shading_frame(Vec3 n) {
         float l2 = dot(n, n);

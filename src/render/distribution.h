@@ -1,34 +1,11 @@
 #pragma once
-// Discrete distributions: CDF inversion for the triangles of area lights, alias
-// tables for the cells of environment maps (environment.h).
-//
-// Distribution1D inverts the CDF by binary search, started from a guide table (Chen
-// and Asau 1974): guide_[k] is the entry that u = k/n falls in, so the search covers
-// only the entries between two guide points. The result is exactly that of a search
-// over the whole CDF.
+// Discrete distributions sampled in O(1) by alias tables: the triangles of area lights
+// (world.h) and the cells of environment maps (environment.h).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 namespace cl::render {
-
-class Distribution1D {
-public:
-    Distribution1D() = default;
-    // Weights must be >= 0; an all-zero input becomes uniform so sampling stays defined.
-    explicit Distribution1D(const std::vector<float>& weights);
-    size_t size() const { return pdf_.size(); }
-    double total() const { return total_; }
-    // Discrete: returns the index and its probability; `u` is remapped to [0,1) within it.
-    size_t sample(float u, float* prob, float* u_remapped = nullptr) const;
-    float prob(size_t i) const { return pdf_[i]; }
-
-private:
-    std::vector<float> pdf_;   // probability of each entry
-    std::vector<double> cdf_;  // size() + 1 entries, cdf_[0] = 0, cdf_.back() = 1
-    std::vector<uint32_t> guide_;  // size() + 1 entries: the entry of u = k / size()
-    double total_ = 0;
-};
 
 // A discrete distribution sampled in O(1) by Walker's alias method (Vose's
 // construction): entry k = floor(u n) keeps itself with probability q, else gives its

@@ -113,10 +113,13 @@ void sample_light(const World& world, PathState& p, const Vertex& v, Rng& rng, T
             wl = to * (1.0f / dist);
             float cos_l = std::fabs(dot(wl, ls.Ng));
             if (dot(wl, ls.N) < 0 && cos_l > 0) {
-                uint32_t obj = world.area_light_object(e);
-                ShadingPoint lp = world.light_point(ls, obj, wl);
-                world.plan(obj).shade(lp, ctx.scratch, ctx.light_bsdf);
-                le = ctx.light_bsdf.emission;
+                if (const Rgb* fixed = world.fixed_light_emission(e)) {
+                    le = *fixed;  // the same at every point: no shading
+                } else {
+                    uint32_t obj = world.area_light_object(e);
+                    world.plan(obj).shade(world.light_point(ls, obj, wl), ctx.scratch, ctx.light_bsdf);
+                    le = ctx.light_bsdf.emission;
+                }
                 pdf_light = select_prob * ls.pdf_area * d2 / cos_l;
             }
         }

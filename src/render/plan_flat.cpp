@@ -59,4 +59,19 @@ void ClosurePlan::Impl::build_flat() {
     use_flat = true;
 }
 
+void ClosurePlan::Impl::build_fixed() {
+    if (!use_flat || program) return;
+    for (const FlatItem& f : flat)
+        if (f.has_weight && f.weight.kind != ValueRef::Const) return;
+    // walk_flat's arithmetic, in its order, with the constant weights.
+    for (const FlatItem& f : flat) {
+        Rgb w(1.0f);
+        if (f.has_weight) w = w * nonneg_rgb(Vec3(f.weight.c[0], f.weight.c[1], f.weight.c[2]));
+        if (is_black(w)) continue;
+        fixed_emission += w * f.emission;
+        if (f.has_lobe) fixed_lobes.push_back(FixedLobe{f.model, w * f.factor});
+    }
+    fixed = true;
+}
+
 }  // namespace cl::render

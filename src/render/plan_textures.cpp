@@ -106,9 +106,15 @@ bool PlanTextures::run(float u, float v, float* values) const {
         const int w = lk.planes.width, h = lk.planes.height;
         // README 1.3 / OIIO st_to_texel: x = s W - 0.5, in float.
         const float x = u * float(w) - 0.5f, y = v * float(h) - 0.5f;
-        const float fx0 = std::floor(x), fy0 = std::floor(y);
-        const float fx = x - fx0, fy = y - fy0;
-        int ix[2] = {int(fx0), int(fx0) + 1}, iy[2] = {int(fy0), int(fy0) + 1};
+        // Beyond 2^23 texels the index leaves exact float (and soon int) range: the
+        // evaluator handles those. Below, floor by truncation is exact; without SSE4.1's
+        // roundss, std::floor is a libm call.
+        if (!(std::fabs(x) < 0x1p23f && std::fabs(y) < 0x1p23f)) return false;
+        int x0 = int(x), y0 = int(y);
+        x0 -= x < float(x0) ? 1 : 0;
+        y0 -= y < float(y0) ? 1 : 0;
+        const float fx = x - float(x0), fy = y - float(y0);
+        int ix[2] = {x0, x0 + 1}, iy[2] = {y0, y0 + 1};
         // Texel weights; a black-wrapped texel outside the image weighs 0.
         float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
         bool in_x[2] = {true, true}, in_y[2] = {true, true};

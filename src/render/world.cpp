@@ -68,6 +68,7 @@ World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene
             throw MaterialError(obj, fmt::format("material of object '{}': {}", obj.name, e.what()));
         }
         has_pass_through_ = has_pass_through_ || plans_.back()->may_pass();
+        reads_params_.push_back(plans_.back()->reads_surface_params() ? 1 : 0);
         media_.push_back(nullptr);
         if (plans_.back()->has_medium() && !m.positions.empty()) {
             ShadingPoint sp;
@@ -84,7 +85,11 @@ World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene
             double total = 0;
             for (size_t t = 0; t < areas.size(); ++t) total += areas[t] = m.triangle_area(t);
             if (total > 0) {
-                area_lights_.push_back(AreaLight{uint32_t(i), Distribution1D(areas), float(total)});
+                std::vector<AliasEntry> table(areas.size());
+                build_alias_table(areas.data(), areas.size(), table.data());
+                const ClosurePlan& plan = *plans_.back();
+                area_lights_.push_back(
+                    AreaLight{uint32_t(i), std::move(table), float(total), plan.fixed(), plan.fixed_emission()});
                 inv_area_[i] = float(1.0 / total);
             }
         }
@@ -257,9 +262,10 @@ ShadingPoint World::shading_point(const Hit& hit, Vec3 ray_dir) const {
     sp.N = normalize(m.normals[i0] * b0 + m.normals[i1] * hit.b1 + m.normals[i2] * hit.b2);
     sp.Ng = face_normals_[hit.object][hit.prim];
     if (dot(sp.Ng, sp.N) < 0) sp.Ng = -sp.Ng;  // geometric normal on the shading side
+    sp.I = ray_dir;
+    if (!reads_params_[hit.object]) return sp;
     sp.u = m.uvs[2 * i0] * b0 + m.uvs[2 * i1] * hit.b1 + m.uvs[2 * i2] * hit.b2;
     sp.v = m.uvs[2 * i0 + 1] * b0 + m.uvs[2 * i1 + 1] * hit.b1 + m.uvs[2 * i2 + 1] * hit.b2;
-    sp.I = ray_dir;
     const std::array<Vec3, 2>& tangents = uv_tangents_[hit.object][hit.prim];
     sp.dPdu = tangents[0];
     sp.dPdv = tangents[1];
@@ -269,8 +275,8 @@ ShadingPoint World::shading_point(const Hit& hit, Vec3 ray_dir) const {
 void World::sample_area_light(size_t i, float u1, float u2, float u3, LightSample& s) const {
     const AreaLight& l = area_lights_[i];
     const TriangleMesh& m = scene_.objects[l.object].mesh;
-    float p;
-    size_t t = l.triangles.sample(u1, &p);
+    float p, u_rest;
+    size_t t = sample_alias_table(l.triangles.data(), l.triangles.size(), u1, &p, &u_rest);
     // Uniform point on the triangle (square-root warp).
     float su = std::sqrt(u2), b1 = 1.0f - su, b2 = u3 * su, b0 = 1.0f - b1 - b2;
     uint32_t i0 = m.indices[3 * t], i1 = m.indices[3 * t + 1], i2 = m.indices[3 * t + 2];
@@ -278,9 +284,10 @@ void World::sample_area_light(size_t i, float u1, float u2, float u3, LightSampl
     s.N = normalize(m.normals[i0] * b0 + m.normals[i1] * b1 + m.normals[i2] * b2);
     s.Ng = face_normals_[l.object][t];
     if (dot(s.Ng, s.N) < 0) s.Ng = -s.Ng;
+    s.pdf_area = 1.0f / l.area;
+    if (!reads_params_[l.object]) return;  // the light's plan reads no u, v
     s.u = m.uvs[2 * i0] * b0 + m.uvs[2 * i1] * b1 + m.uvs[2 * i2] * b2;
     s.v = m.uvs[2 * i0 + 1] * b0 + m.uvs[2 * i1 + 1] * b1 + m.uvs[2 * i2 + 1] * b2;
-    s.pdf_area = 1.0f / l.area;
 }
 
 ShadingPoint World::light_point(const LightSample& s, uint32_t, Vec3 towards_light) const {

@@ -61,6 +61,8 @@ public:
     // occluded[i] for n <= kPacketSize segments (origins[i], dirs[i], tmax[i]), as one packet.
     void occluded_packet(const Vec3* origins, const Vec3* dirs, const float* tmax, int n, bool* occluded) const;
     bool occluded(Vec3 o, Vec3 d, float tmax) const;
+    // The hit's shading point. u, v, dPdu and dPdv are filled only when the object's
+    // plan reads them (ClosurePlan::reads_surface_params), else left zero.
     ShadingPoint shading_point(const Hit& hit, Vec3 ray_dir) const;
     const ClosurePlan& plan(uint32_t object) const { return *plans_[object]; }
     // Some object's closure is (partly) transparent: shadow rays must look at the hits.
@@ -77,6 +79,11 @@ public:
     size_t emitter_count() const { return area_lights_.size() + (scene_.environment.present() ? 1 : 0); }
     size_t area_light_count() const { return area_lights_.size(); }
     uint32_t area_light_object(size_t i) const { return area_lights_[i].object; }
+    // The emission of area light i when it is the same at every point (a fixed plan,
+    // ClosurePlan::fixed), else null: its light samples then need no shading.
+    const Rgb* fixed_light_emission(size_t i) const {
+        return area_lights_[i].fixed ? &area_lights_[i].emission : nullptr;
+    }
     // Probability density (per area) of sampling a point on `object` given it was chosen;
     // 0 if the object is not an area light.
     float area_pdf(uint32_t object) const { return inv_area_[object]; }
@@ -88,8 +95,10 @@ public:
 private:
     struct AreaLight {
         uint32_t object;
-        Distribution1D triangles;
+        std::vector<AliasEntry> triangles;  // chosen by area, in O(1)
         float area;
+        bool fixed;    // the plan is fixed: `emission` is its emission everywhere
+        Rgb emission;
     };
     const Scene& scene_;
     RTCDevice device_ = nullptr;
@@ -100,6 +109,7 @@ private:
     std::vector<std::vector<Vec3>> face_normals_;
     std::vector<std::vector<std::array<Vec3, 2>>> uv_tangents_;  // dPdu, dPdv per triangle
     std::vector<std::unique_ptr<Medium>> media_;  // null: no medium inside
+    std::vector<uint8_t> reads_params_;  // per object: its plan reads u, v, dPdu, dPdv
     bool has_pass_through_ = false, has_media_ = false;
     bool empty_ = true;  // no triangle: every ray misses, Embree is not asked
 };

@@ -8,9 +8,12 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
+#include "frontend/frontend.h"
+#include "render/closure_plan.h"
 #include "render/material_loader.h"
 #include "render/renderer.h"
 #include "render/world.h"
@@ -66,5 +69,32 @@ inline render::RenderStats check_packets_match_rays(const render::World& world, 
     CHECK(packets.rays == rays.rays);
     return packets;
 }
+
+// The set-up of the closure-plan unit tests: a shading point on a surface facing +z,
+// seen head-on (tests set sp.I for another view), and the plans of inline closure
+// expressions, each REQUIREd to compile (the diagnostics are shown when one does not).
+struct PlanFixture {
+    SourceManager sm;
+    Diagnostics diag{sm};
+    render::ShadingPoint sp = facing_plus_z();
+    render::ShadeScratch scratch;
+    render::Bsdf bsdf;
+    std::vector<std::unique_ptr<Material>> materials;  // kept for the fixture's lifetime
+
+    static render::ShadingPoint facing_plus_z() {
+        render::ShadingPoint p;
+        p.N = p.Ng = render::Vec3(0, 0, 1);
+        p.I = render::Vec3(0, 0, -1);
+        return p;
+    }
+    const Material& material(const std::string& expr) {
+        auto m = load_expression(expr, sm, diag);
+        INFO(expr << "\n" << diag.format_all());
+        REQUIRE(m);
+        materials.push_back(std::move(m));
+        return *materials.back();
+    }
+    render::ClosurePlan plan(const std::string& expr) { return render::ClosurePlan(material(expr)); }
+};
 
 }  // namespace cl::test

@@ -1,7 +1,5 @@
-// Distribution1D's guided CDF inversion must give exactly what a binary search over the
-// whole CDF gives (area lights), including zero-weight runs, entries whose CDF sits on a
-// guide point, and u at the ends of [0, 1); the alias tables (the environment's cells)
-// must draw each entry with its probability and never a zero one.
+// The alias tables (area-light triangles, the environment's cells) must draw each entry
+// with its probability and never a zero one.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -12,68 +10,6 @@
 #include "render/distribution.h"
 
 using namespace cl::render;
-
-namespace {
-
-// The plain inversion: the CDF built as Distribution1D builds it, searched in full.
-size_t reference_sample(const std::vector<float>& w, float u) {
-    double sum = 0;
-    for (float x : w) sum += x > 0 ? x : 0.0;
-    std::vector<double> cdf(w.size() + 1, 0.0);
-    std::vector<float> pdf(w.size());
-    for (size_t i = 0; i < w.size(); ++i) {
-        double p = sum > 0 ? (w[i] > 0 ? w[i] : 0.0) / sum : 1.0 / double(w.size());
-        pdf[i] = float(p);
-        cdf[i + 1] = cdf[i] + p;
-    }
-    cdf.back() = 1.0;
-    auto it = std::upper_bound(cdf.begin() + 1, cdf.end(), double(u));
-    size_t i = std::min<size_t>(size_t(it - cdf.begin()) - 1, w.size() - 1);
-    while (pdf[i] == 0 && i + 1 < pdf.size()) ++i;
-    return i;
-}
-
-}  // namespace
-
-TEST_CASE("guided CDF inversion equals the full binary search", "[distribution]") {
-    std::mt19937 gen(7);
-    std::uniform_real_distribution<float> uni(0.0f, 1.0f);
-    std::vector<std::vector<float>> cases;
-    cases.push_back({1.0f});
-    cases.push_back({0.0f, 0.0f, 1.0f, 0.0f});
-    cases.push_back({1, 1, 1, 1, 1, 1, 1, 1});  // every CDF value on a guide point
-    cases.push_back(std::vector<float>(37, 0.0f));  // all zero: uniform
-    {
-        std::vector<float> sky(512);  // a peaked map with long zero runs, like a sun
-        for (size_t i = 0; i < sky.size(); ++i) sky[i] = (i % 97 < 40) ? 0.0f : std::exp(-0.01f * float(i % 97));
-        sky[300] = 1e6f;
-        cases.push_back(sky);
-    }
-    {
-        std::vector<float> rnd(1000);
-        for (float& x : rnd) x = uni(gen) < 0.3f ? 0.0f : uni(gen);
-        cases.push_back(rnd);
-    }
-    for (const auto& w : cases) {
-        Distribution1D d(w);
-        std::vector<float> us = {0.0f, 0x1p-24f, 0.5f, 1.0f - 0x1p-24f};
-        for (size_t k = 0; k <= w.size(); ++k) {
-            float g = float(double(k) / double(w.size()));
-            us.push_back(g);
-            us.push_back(std::nextafter(g, 0.0f));
-            if (g < 1.0f) us.push_back(std::nextafter(g, 1.0f));
-        }
-        for (int i = 0; i < 20000; ++i) us.push_back(float(gen() >> 8) * 0x1p-24f);
-        size_t mismatches = 0;
-        for (float u : us) {
-            if (!(u < 1.0f)) continue;
-            float p;
-            if (d.sample(u, &p) != reference_sample(w, u)) ++mismatches;
-        }
-        INFO("distribution of " << w.size() << " entries");
-        CHECK(mismatches == 0);
-    }
-}
 
 // The alias table returns each entry with its probability: u on a fine regular grid
 // (K points per slot) reproduces the probabilities to within the grid's resolution,

@@ -2,6 +2,7 @@
 // across thread counts, the closure plan (layer, weights, emission), scene errors.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 
@@ -114,20 +115,9 @@ TEST_CASE("render: packets of pixel blocks give the ray-by-ray image bit for bit
 }
 
 TEST_CASE("closure plan: weights, sums, layers and emission", "[plan]") {
-    SourceManager sm;
-    Diagnostics diag(sm);
-    ShadingPoint sp;
-    sp.N = sp.Ng = Vec3(0, 0, 1);
-    sp.I = Vec3(0, 0, -1);
-    ShadeScratch scratch;
-    Bsdf bsdf;
-    auto plan_of = [&](const std::string& expr) {
-        auto m = load_expression(expr, sm, diag);
-        INFO(diag.format_all());
-        REQUIRE(m);
-        ClosurePlan p(*m);
-        p.shade(sp, scratch, bsdf);
-    };
+    cl::test::PlanFixture f;
+    Bsdf& bsdf = f.bsdf;
+    auto plan_of = [&](const std::string& expr) { f.plan(expr).shade(f.sp, f.scratch, bsdf); };
     plan_of("color(0.2, 0.4, 0.6) * diffuse(N) + 0.5 * diffuse(N)");
     REQUIRE(bsdf.size() >= 1);
     Rgb total = bsdf.albedo(Vec3(0, 0, 1));
@@ -153,14 +143,59 @@ TEST_CASE("closure plan: weights, sums, layers and emission", "[plan]") {
     CHECK(bsdf.albedo(Vec3(0, 0, 1)).x == 0.0f);
 }
 
+TEST_CASE("closure plan: fixed plans shade as the general walk does, bit for bit", "[plan]") {
+    cl::test::PlanFixture f;
+    // N == Ng at this point, so diffuse(Ng), which takes the general walk (its normal is
+    // no plain N), must give exactly the lobes of the fixed diffuse(N).
+    f.sp.N = f.sp.Ng = normalize(Vec3(0.3f, -0.4f, 0.8f));
+    f.sp.I = normalize(Vec3(-0.2f, 0.1f, -1));
+    const Vec3 wi = -f.sp.I, wo = normalize(Vec3(0.5f, 0.2f, 0.6f));
+    auto bits = [](Vec3 v) { return std::array<float, 3>{v.x, v.y, v.z}; };
+    const std::pair<const char*, const char*> pairs[] = {
+        {"color(0.5) * diffuse(N)", "color(0.5) * diffuse(Ng)"},
+        {"color(0.2, 0.4, 0.6) * diffuse(N) + 0.3 * emission() + 0.25 * oren_nayar(N, 0.4)",
+         "color(0.2, 0.4, 0.6) * diffuse(Ng) + 0.3 * emission() + 0.25 * oren_nayar(Ng, 0.4)"},
+        {"color(-1, 0.5, 2) * diffuse(N)", "color(-1, 0.5, 2) * diffuse(Ng)"},  // clamped the same
+    };
+    for (const auto& [fixed_expr, walked_expr] : pairs) {
+        INFO(fixed_expr);
+        ClosurePlan fixed = f.plan(fixed_expr), walked = f.plan(walked_expr);
+        REQUIRE(fixed.fixed());
+        REQUIRE_FALSE(walked.fixed());
+        CHECK_FALSE(fixed.reads_surface_params());
+        Bsdf a, b;
+        fixed.shade(f.sp, f.scratch, a);
+        walked.shade(f.sp, f.scratch, b);
+        REQUIRE(a.size() == b.size());
+        REQUIRE(a.size() >= 1);
+        for (size_t i = 0; i < a.size(); ++i) {
+            CHECK(bits(a.lobe(i).frame.n) == bits(b.lobe(i).frame.n));
+            CHECK(bits(a.lobe(i).frame.s) == bits(b.lobe(i).frame.s));
+            CHECK(bits(a.weight(i)) == bits(b.weight(i)));
+        }
+        CHECK(bits(a.emission) == bits(b.emission));
+        CHECK(bits(fixed.fixed_emission()) == bits(a.emission));
+        float pa, pb;
+        CHECK(bits(a.eval(wi, wo, &pa)) == bits(b.eval(wi, wo, &pb)));
+        CHECK(pa == pb);
+    }
+    // A light's emission, read without shading.
+    ClosurePlan light = f.plan("color(10, 5, 2) * emission()");
+    REQUIRE(light.fixed());
+    CHECK(bits(light.fixed_emission()) == (std::array<float, 3>{10.0f, 5.0f, 2.0f}));
+    // Weights that vary over the surface, and fibres framed by dPdu, are not fixed and
+    // need the point's surface parameters.
+    ClosurePlan textured = f.plan("color(u, v, 0.5) * diffuse(N)");
+    CHECK_FALSE(textured.fixed());
+    CHECK(textured.reads_surface_params());
+    ClosurePlan hair = f.plan("hair_chiang(N, color(0.25), 0.3, 0.3, 1, 0.035, 1.55)");
+    CHECK_FALSE(hair.fixed());
+    CHECK(hair.reads_surface_params());
+}
+
 TEST_CASE("closure plan: every catalog BSDF the tracer models yields a lobe", "[plan]") {
-    SourceManager sm;
-    Diagnostics diag(sm);
-    ShadingPoint sp;
-    sp.N = sp.Ng = Vec3(0, 0, 1);
-    sp.I = normalize(Vec3(0.3f, 0, -1));
-    ShadeScratch scratch;
-    Bsdf bsdf;
+    cl::test::PlanFixture f;
+    f.sp.I = normalize(Vec3(0.3f, 0, -1));
     const char* exprs[] = {
         "diffuse(N)", "oren_nayar(N, 0.3)", "translucent(N)", "phong(N, 20)", "ward(N, vector(1, 0, 0), 0.2, 0.1)",
         R"(microfacet("ggx", N, vector(0), 0.2, 0.2, 1.5, 2))", R"(microfacet("beckmann", N, 0.3, 1.5, 0))",
@@ -174,14 +209,12 @@ TEST_CASE("closure plan: every catalog BSDF the tracer models yields a lobe", "[
         "chiang_hair_bsdf(N, vector(1, 0, 0), color(1), color(1), color(1), 1.55, 0.1, 0.05, 0.2, 0.3, 0.3, 0.3, 0.5, color(0.25))",
         "hair_reflection(N, 0.1, 0.5, vector(1, 0, 0), 0)", "hair_transmission(N, 0.1, 0.5, vector(0), 0)"};
     for (const char* e : exprs) {
-        auto m = load_expression(e, sm, diag);
-        INFO(e << "\n" << diag.format_all());
-        REQUIRE(m);
-        ClosurePlan p(*m);
+        INFO(e);
+        ClosurePlan p = f.plan(e);
         CHECK(p.may_scatter());
-        p.shade(sp, scratch, bsdf);
-        CHECK(bsdf.size() == 1);
-        CHECK_FALSE(bsdf.empty());
+        p.shade(f.sp, f.scratch, f.bsdf);
+        CHECK(f.bsdf.size() == 1);
+        CHECK_FALSE(f.bsdf.empty());
     }
 }
 

@@ -15,6 +15,7 @@
 #include "render/medium_stack.h"
 #include "render/phase.h"
 #include "render/rng.h"
+#include "scene_util.h"
 
 using namespace cl;
 using namespace cl::render;
@@ -213,20 +214,12 @@ TEST_CASE("a phase mixture is weighted by sigma_s", "[medium][phase]") {
 }
 
 TEST_CASE("volume closures: the coefficient conventions of the plan", "[medium][plan]") {
-    SourceManager sm;
-    Diagnostics diag(sm);
-    ShadingPoint sp;
-    sp.N = sp.Ng = Vec3(0, 0, 1);
-    sp.I = Vec3(0, 0, -1);
-    ShadeScratch scratch;
+    cl::test::PlanFixture f;
     auto medium_of = [&](const std::string& expr) {
-        auto m = load_expression(expr, sm, diag);
-        INFO(diag.format_all());
-        REQUIRE(m);
-        ClosurePlan p(*m);
+        ClosurePlan p = f.plan(expr);
         REQUIRE(p.has_medium());
         CHECK_FALSE(p.may_scatter());  // no surface lobe
-        return p.medium(sp, scratch);
+        return p.medium(f.sp, f.scratch);
     };
     Medium a = medium_of("anisotropic_vdf(color(0.5, 0.25, 1), color(2, 4, 1), 0.3)");
     CHECK(a.sigma_t().x == Approx(2.0f));
@@ -250,9 +243,7 @@ TEST_CASE("volume closures: the coefficient conventions of the plan", "[medium][
     Medium d = medium_of("medium_vdf(color(1), 1, color(1), 0, 1, 0)");
     CHECK(d.empty());
     // A surface closure next to a volume is the boundary, and still a lobe.
-    auto m = load_expression("diffuse(N) + absorption()", sm, diag);
-    REQUIRE(m);
-    ClosurePlan p(*m);
+    ClosurePlan p = f.plan("diffuse(N) + absorption()");
     CHECK(p.may_scatter());
     CHECK(p.has_medium());
     CHECK(p.notes().empty());
