@@ -103,6 +103,40 @@ Material::Material(const Catalog& catalog) : catalog_(&catalog) {
     null_ = intern(Op::Sum, Type::Closure, 0, nullptr, {});
 }
 
+// Appends a new term whose probe for hash h ended on the empty `slot`. Inlined into
+// both interns: as a call of its own, its eight arguments cost more than it saved.
+[[gnu::always_inline]] inline TermId Material::insert(size_t slot, uint32_t h, Op op, Type type, int32_t ival,
+                                                      const float f[3], std::span<const TermId> kid_ids,
+                                                      SourceLoc loc) {
+    Term t;
+    t.op = op;
+    t.type = type;
+    t.nkids = static_cast<uint16_t>(kid_ids.size());
+    t.kids_begin = static_cast<uint32_t>(kids_.size());
+    t.ival = ival;
+    std::memcpy(t.f, f, sizeof t.f);
+    t.loc = loc;
+    if (!kid_ids.empty()) kids_.insert(kids_.end(), kid_ids.begin(), kid_ids.end());
+    const TermId id = static_cast<TermId>(terms_.size());
+    terms_.push_back(t);
+    table_[slot] = {id, h};
+    if (++table_count_ * 2 > table_.size()) grow_table(table_);
+    return id;
+}
+
+void Material::grow_table(std::vector<Slot>& table) {
+    // Twice the size, re-inserted by the stored hashes.
+    std::vector<Slot> old(table.size() * 2);
+    table.swap(old);
+    const size_t mask = table.size() - 1;
+    for (const Slot& e : old) {
+        if (e.id == kNoTerm) continue;
+        size_t s = e.hash & mask;
+        while (table[s].id != kNoTerm) s = (s + 1) & mask;
+        table[s] = e;
+    }
+}
+
 TermId Material::intern(Op op, Type type, int32_t ival, const float fin[3], std::span<const TermId> kid_ids,
                         SourceLoc loc) {
     float f[3] = {0, 0, 0};
@@ -111,7 +145,7 @@ TermId Material::intern(Op op, Type type, int32_t ival, const float fin[3], std:
         for (int i = 0; i < 3; ++i) f[i] = fin[i] == 0.0f ? 0.0f : fin[i];
     }
     const uint32_t h = static_cast<uint32_t>(hash_key(op, type, ival, f, kid_ids));
-    size_t mask = table_.size() - 1;
+    const size_t mask = table_.size() - 1;
     size_t slot = h & mask;
     while (table_[slot].id != kNoTerm) {
         if (table_[slot].hash == h) {
@@ -129,53 +163,43 @@ TermId Material::intern(Op op, Type type, int32_t ival, const float fin[3], std:
         std::vector<TermId> copy(kid_ids.begin(), kid_ids.end());
         return intern(op, type, ival, f, copy, loc);
     }
-    Term t;
-    t.op = op;
-    t.type = type;
-    t.nkids = static_cast<uint16_t>(kid_ids.size());
-    t.kids_begin = static_cast<uint32_t>(kids_.size());
-    t.ival = ival;
-    std::memcpy(t.f, f, sizeof f);
-    t.loc = loc;
-    kids_.insert(kids_.end(), kid_ids.begin(), kid_ids.end());
-    TermId id = static_cast<TermId>(terms_.size());
-    terms_.push_back(t);
-    table_[slot] = {id, h};
-    if (++table_count_ * 2 > table_.size()) {
-        // Grow and re-insert by the stored hashes.
-        std::vector<Slot> old(table_.size() * 2);
-        table_.swap(old);
-        mask = table_.size() - 1;
-        for (const Slot& e : old) {
-            if (e.id == kNoTerm) continue;
-            size_t s = e.hash & mask;
-            while (table_[s].id != kNoTerm) s = (s + 1) & mask;
-            table_[s] = e;
+    return insert(slot, h, op, type, ival, f, kid_ids, loc);
+}
+
+TermId Material::intern_leaf(Op op, Type type, int32_t ival, float x, float y, float z, SourceLoc loc) {
+    // intern() of a term without children, with the same hash: each finds the other's terms.
+    const float f[3] = {x == 0.0f ? 0.0f : x, y == 0.0f ? 0.0f : y, z == 0.0f ? 0.0f : z};
+    const uint32_t h = static_cast<uint32_t>(hash_key(op, type, ival, f, {}));
+    const size_t mask = table_.size() - 1;
+    size_t slot = h & mask;
+    while (table_[slot].id != kNoTerm) {
+        if (table_[slot].hash == h) {
+            const Term& t = terms_[table_[slot].id];
+            if (t.op == op && t.type == type && t.ival == ival && fbits(t.f[0]) == fbits(f[0]) &&
+                fbits(t.f[1]) == fbits(f[1]) && fbits(t.f[2]) == fbits(f[2]) && t.nkids == 0)
+                return table_[slot].id;
         }
+        slot = (slot + 1) & mask;
     }
-    return id;
+    return insert(slot, h, op, type, ival, f, {}, loc);
 }
 
 // ---- constants and leaves ----------------------------------------------------
 
-TermId Material::const_int(int v, SourceLoc loc) { return intern(Op::Const, Type::Int, v, nullptr, {}, loc); }
+TermId Material::const_int(int v, SourceLoc loc) { return intern_leaf(Op::Const, Type::Int, v, 0, 0, 0, loc); }
 
-TermId Material::const_float(float v, SourceLoc loc) {
-    float f[3] = {v, v, v};
-    return intern(Op::Const, Type::Float, 0, f, {}, loc);
-}
+TermId Material::const_float(float v, SourceLoc loc) { return intern_leaf(Op::Const, Type::Float, 0, v, v, v, loc); }
 
 TermId Material::const_triple(Type t, float x, float y, float z, SourceLoc loc) {
-    float f[3] = {x, y, z};
-    return intern(Op::Const, t, 0, f, {}, loc);
+    return intern_leaf(Op::Const, t, 0, x, y, z, loc);
 }
 
 TermId Material::const_string(std::string_view s, SourceLoc loc) {
-    return intern(Op::Const, Type::String, static_cast<int32_t>(intern_string(s)), nullptr, {}, loc);
+    return intern_leaf(Op::Const, Type::String, static_cast<int32_t>(intern_string(s)), 0, 0, 0, loc);
 }
 
 TermId Material::global(GlobalId g, SourceLoc loc) {
-    return intern(Op::Global, global_type(g), static_cast<int32_t>(g), nullptr, {}, loc);
+    return intern_leaf(Op::Global, global_type(g), static_cast<int32_t>(g), 0, 0, 0, loc);
 }
 
 TermId Material::param(uint32_t index, SourceLoc loc) {
@@ -472,11 +496,16 @@ TermId Material::mix(TermId a, TermId b, TermId t, SourceLoc loc) {
 // ---- strings and declarations ------------------------------------------------
 
 uint32_t Material::intern_string(std::string_view s) {
-    auto it = string_ids_.find(s);
-    if (it != string_ids_.end()) return it->second;
-    uint32_t id = static_cast<uint32_t>(strings_.size());
+    const uint32_t h = static_cast<uint32_t>(std::hash<std::string_view>{}(s));
+    if (string_table_.empty()) string_table_.assign(16, Slot{});
+    const size_t mask = string_table_.size() - 1;
+    size_t slot = h & mask;
+    for (; string_table_[slot].id != kNoTerm; slot = (slot + 1) & mask)
+        if (string_table_[slot].hash == h && strings_[string_table_[slot].id] == s) return string_table_[slot].id;
+    const uint32_t id = static_cast<uint32_t>(strings_.size());
     strings_.emplace_back(s);
-    string_ids_.emplace(std::string(s), id);
+    string_table_[slot] = {id, h};
+    if (strings_.size() * 2 > string_table_.size()) grow_table(string_table_);
     return id;
 }
 

@@ -5,7 +5,6 @@
 #include <span>
 #include <string>
 #include <string_view>
-#include <unordered_map>
 #include <vector>
 
 #include "algebra/catalog.h"
@@ -149,6 +148,12 @@ private:
         TermId id = kNoTerm;
         uint32_t hash = 0;
     };
+    // intern() of a term without children (constants, globals): no child hashing,
+    // aliasing check or child copy, which is most of a constant's cost.
+    TermId intern_leaf(Op op, Type type, int32_t ival, float x, float y, float z, SourceLoc loc);
+    inline TermId insert(size_t slot, uint32_t h, Op op, Type type, int32_t ival, const float f[3],
+                         std::span<const TermId> kid_ids, SourceLoc loc);
+    static void grow_table(std::vector<Slot>& table);
     TermId fold(Fn fn, Type result, std::span<const TermId> args, SourceLoc loc);
     TermId make_scale_raw(TermId w, TermId b, SourceLoc loc);
 
@@ -158,14 +163,13 @@ private:
     // Open-addressing hash set of term ids (kNoTerm = empty), sized to a power of two.
     std::vector<Slot> table_;
     size_t table_count_ = 0;
-    // Looked up by string_view without building a std::string: a rewrite interns its
-    // rule set's string constants (e.g. "ggx") into every material it rewrites.
-    struct StringHash {
-        using is_transparent = void;
-        size_t operator()(std::string_view s) const { return std::hash<std::string_view>{}(s); }
-    };
+    // The strings by id, and an open-addressing set of their ids (the same Slot as the
+    // term table, sized to a power of two). A rewrite interns its rule set's string
+    // constants (e.g. "ggx") into a fresh copy of every material it rewrites; inserting
+    // into this table allocates nothing (a node-based map allocated a node per insert,
+    // and copying the material copied every node).
     GrowableVector<std::string> strings_;
-    std::unordered_map<std::string, uint32_t, StringHash, std::equal_to<>> string_ids_;
+    std::vector<Slot> string_table_;
     std::vector<ClosureDecl> opaque_;
     TermId null_ = kNoTerm;
 };

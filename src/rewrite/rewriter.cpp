@@ -313,8 +313,9 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
     pass.run(std::span<const TermId>(roots, nroots));
 
     NormalFormValue form;
+    TermId old_root = kNoTerm;
     if (m.root != kNoTerm) {
-        TermId old_root = m.root;
+        old_root = m.root;
         Operand o = pass.operand(old_root);
         const NormalForm& nf = rs.states[o.state];
         form.state = o.state;
@@ -327,9 +328,13 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
         for (ShaderOutput& out : m.outputs)
             if (out.value == old_root) out.value = m.root;
     }
-    for (ShaderOutput& out : m.outputs)
-        if (out.value != kNoTerm && pass.has_form(out.value))
-            out.value = pass.realise(out.value);
+    for (ShaderOutput& out : m.outputs) {
+        // An input whose root is its own realisation (e.g. diffuse(N) for a target
+        // whose form realises as diffuse(N)) leaves the root's outputs on the old
+        // root: realising it again would only find the same terms again.
+        if (rs.realise_shortcuts && out.value == old_root && m.root == old_root) continue;
+        if (out.value != kNoTerm && pass.has_form(out.value)) out.value = pass.realise(out.value);
+    }
     for (const std::string& a : pass.approximated)
         m.notes.push_back("approximated: opaque closure '" + a + "' by target '" + rs.target + "'");
     if (approximated) *approximated = std::move(pass.approximated);

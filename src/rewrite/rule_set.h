@@ -278,6 +278,12 @@ public:
         return rule < rule_programs.size() && (rule_programs[rule].count || !rules[rule].const_fields.empty());
     }
 
+    // Test switch: false makes a rewrite take the general paths that the realisation's
+    // shortcuts replace (a Scale weight read off its slot; an input root that is its
+    // own realisation realised again for its outputs), so that a test can compare the
+    // two term for term (test_realise_shortcuts.cpp). Always true in use.
+    bool realise_shortcuts = true;
+
     // Tables. leaf has one cell per catalog closure plus one (the last) for opaque
     // closures; scale has one per state; add and layer are states x states.
     std::vector<Cell> leaf, scale, add, layer;

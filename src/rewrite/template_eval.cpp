@@ -566,9 +566,25 @@ Val TemplateEval::call_n(const TNode& t, const uint32_t* k) {
     return make_call(fn, t.type, ids, n);
 }
 
+const Val* TemplateEval::slot_weight(uint32_t node) const {
+    const TNode& t = rs_.tnodes[node];
+    if (t.op == TOp::Slot) return &slots_[t.a];
+    if (t.op != TOp::Convert) return nullptr;
+    const TNode& x = rs_.tnodes[rs_.tkids[t.kids]];
+    return x.op == TOp::Slot ? &slots_[x.a] : nullptr;
+}
+
 Val TemplateEval::scale(const uint32_t* k) {
     // Material::scale returns the null closure for a zero weight and the closure for a
     // unit weight; deciding on the folded weight first skips building what it drops.
+    // Most weights of a realisation are a field, converted to a colour, and most fields
+    // are 0 or 1: read off the slot, which the conversion keeps zero or one, without
+    // running the conversion's program (a constant conversion builds no term, so
+    // skipping it leaves the arena as it was).
+    if (const Val* s = rs_.realise_shortcuts ? slot_weight(k[0]) : nullptr; s && s->is_const) {
+        if (const_zero(*s)) return of_term(m_.null_closure());
+        if (const_one(*s)) return val(k[1]);
+    }
     Val w = val(k[0]);
     if (const_zero(w)) return of_term(m_.null_closure());
     if (const_one(w)) return val(k[1]);

@@ -197,6 +197,8 @@ private:
     TermId constant(int32_t index);
     Val call(const TNode& t, const uint32_t* kids);
     Val scale(const uint32_t* kids);
+    // The slot a Scale's weight node reads, when it is a slot or the conversion of one.
+    const Val* slot_weight(uint32_t node) const;
 
     Material& m_;
     const RuleSet& rs_;

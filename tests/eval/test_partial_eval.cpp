@@ -1,6 +1,8 @@
 // Partial evaluation: classification of terms and substitution with re-folding.
 #include <catch2/catch.hpp>
 
+#include <unordered_map>
+
 #include "eval/partial_eval.h"
 
 using namespace cl;
