@@ -94,6 +94,25 @@ struct Part {
     TermId w, b;
 };
 
+// Linear probing in an open-addressing table of {id, hash} slots sized to a power of
+// two (terms and strings alike): the id that `same` accepts, else kNoTerm with `slot`
+// left on the empty slot where the probe ended, which is where that id belongs.
+template <class Table, class Same>
+[[gnu::always_inline]] inline uint32_t probe(const Table& table, uint32_t h, Same&& same, size_t& slot) {
+    const size_t mask = table.size() - 1;
+    for (slot = h & mask;; slot = (slot + 1) & mask) {
+        const uint32_t id = table[slot].id;
+        if (id == kNoTerm || (table[slot].hash == h && same(id))) return id;
+    }
+}
+
+// The fields hash-consing compares besides the children (floats by bits: -0 is
+// already folded into +0 by the callers).
+inline bool same_fields(const Term& t, Op op, Type type, int32_t ival, const float f[3]) {
+    return t.op == op && t.type == type && t.ival == ival && fbits(t.f[0]) == fbits(f[0]) &&
+           fbits(t.f[1]) == fbits(f[1]) && fbits(t.f[2]) == fbits(f[2]);
+}
+
 }  // namespace
 
 Material::Material(const Catalog& catalog) : catalog_(&catalog) {
@@ -145,18 +164,13 @@ TermId Material::intern(Op op, Type type, int32_t ival, const float fin[3], std:
         for (int i = 0; i < 3; ++i) f[i] = fin[i] == 0.0f ? 0.0f : fin[i];
     }
     const uint32_t h = static_cast<uint32_t>(hash_key(op, type, ival, f, kid_ids));
-    const size_t mask = table_.size() - 1;
-    size_t slot = h & mask;
-    while (table_[slot].id != kNoTerm) {
-        if (table_[slot].hash == h) {
-            const Term& t = terms_[table_[slot].id];
-            if (t.op == op && t.type == type && t.ival == ival && fbits(t.f[0]) == fbits(f[0]) &&
-                fbits(t.f[1]) == fbits(f[1]) && fbits(t.f[2]) == fbits(f[2]) && t.nkids == kid_ids.size() &&
-                std::equal(kid_ids.begin(), kid_ids.end(), kids_.begin() + t.kids_begin))
-                return table_[slot].id;
-        }
-        slot = (slot + 1) & mask;
-    }
+    size_t slot;
+    const TermId found = probe(table_, h, [&](TermId id) {
+        const Term& t = terms_[id];
+        return same_fields(t, op, type, ival, f) && t.nkids == kid_ids.size() &&
+               std::equal(kid_ids.begin(), kid_ids.end(), kids_.begin() + t.kids_begin);
+    }, slot);
+    if (found != kNoTerm) return found;
     if (!kid_ids.empty() && kid_ids.data() >= kids_.data() && kid_ids.data() < kids_.data() + kids_.size()) {
         // The children are a span of this arena (e.g. kids(x)): appending could
         // reallocate under it, so copy them out first.
@@ -170,17 +184,12 @@ TermId Material::intern_leaf(Op op, Type type, int32_t ival, float x, float y, f
     // intern() of a term without children, with the same hash: each finds the other's terms.
     const float f[3] = {x == 0.0f ? 0.0f : x, y == 0.0f ? 0.0f : y, z == 0.0f ? 0.0f : z};
     const uint32_t h = static_cast<uint32_t>(hash_key(op, type, ival, f, {}));
-    const size_t mask = table_.size() - 1;
-    size_t slot = h & mask;
-    while (table_[slot].id != kNoTerm) {
-        if (table_[slot].hash == h) {
-            const Term& t = terms_[table_[slot].id];
-            if (t.op == op && t.type == type && t.ival == ival && fbits(t.f[0]) == fbits(f[0]) &&
-                fbits(t.f[1]) == fbits(f[1]) && fbits(t.f[2]) == fbits(f[2]) && t.nkids == 0)
-                return table_[slot].id;
-        }
-        slot = (slot + 1) & mask;
-    }
+    size_t slot;
+    const TermId found = probe(table_, h, [&](TermId id) {
+        const Term& t = terms_[id];
+        return same_fields(t, op, type, ival, f) && t.nkids == 0;
+    }, slot);
+    if (found != kNoTerm) return found;
     return insert(slot, h, op, type, ival, f, {}, loc);
 }
 
@@ -498,10 +507,9 @@ TermId Material::mix(TermId a, TermId b, TermId t, SourceLoc loc) {
 uint32_t Material::intern_string(std::string_view s) {
     const uint32_t h = static_cast<uint32_t>(std::hash<std::string_view>{}(s));
     if (string_table_.empty()) string_table_.assign(16, Slot{});
-    const size_t mask = string_table_.size() - 1;
-    size_t slot = h & mask;
-    for (; string_table_[slot].id != kNoTerm; slot = (slot + 1) & mask)
-        if (string_table_[slot].hash == h && strings_[string_table_[slot].id] == s) return string_table_[slot].id;
+    size_t slot;
+    const uint32_t found = probe(string_table_, h, [&](uint32_t id) { return strings_[id] == s; }, slot);
+    if (found != kNoTerm) return found;
     const uint32_t id = static_cast<uint32_t>(strings_.size());
     strings_.emplace_back(s);
     string_table_[slot] = {id, h};

@@ -15,6 +15,14 @@ inline Rgb saturate(Rgb c) {
     return c;
 }
 
+// What a sampled lobe direction carries over unchanged into the mixture's sample.
+inline void take_direction(const LobeSample& ls, BsdfSample& s) {
+    s.wo = ls.wo;
+    s.eta = ls.eta;
+    s.delta = ls.delta;
+    s.pass_through = ls.pass_through;
+}
+
 }  // namespace
 
 void Bsdf::add(const Frame& frame, const LobeModel& model, Rgb weight) {
@@ -127,10 +135,7 @@ bool Bsdf::sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
         const Entry& e = entries_[0];
         LobeSample ls;
         if (!e.lobe.sample(wi, u, ls)) return false;
-        s.wo = ls.wo;
-        s.eta = ls.eta;
-        s.delta = ls.delta;
-        s.pass_through = ls.pass_through;
+        take_direction(ls, s);
         s.pdf = ls.delta ? 0.0f : ls.pdf;
         if (!ls.delta && !(s.pdf > 0)) return false;
         s.weight = saturate(e.weight * ls.weight);
@@ -148,10 +153,7 @@ bool Bsdf::sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
     const Entry& e = entries_[pick];
     LobeSample ls;
     if (!e.lobe.sample(wi, u, ls)) return false;
-    s.wo = ls.wo;
-    s.eta = ls.eta;
-    s.delta = ls.delta;
-    s.pass_through = ls.pass_through;
+    take_direction(ls, s);
     if (ls.delta) {
         s.pdf = 0;
         s.weight = saturate(e.weight * ls.weight * (1.0f / e.select));
