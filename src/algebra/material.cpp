@@ -203,8 +203,8 @@ TermId Material::const_triple(Type t, float x, float y, float z, SourceLoc loc) 
     return intern_leaf(Op::Const, t, 0, x, y, z, loc);
 }
 
-TermId Material::const_string(std::string_view s, SourceLoc loc) {
-    return intern_leaf(Op::Const, Type::String, static_cast<int32_t>(intern_string(s)), 0, 0, 0, loc);
+TermId Material::const_string(std::string_view s, uint32_t hash, SourceLoc loc) {
+    return intern_leaf(Op::Const, Type::String, static_cast<int32_t>(intern_string(s, hash)), 0, 0, 0, loc);
 }
 
 TermId Material::global(GlobalId g, SourceLoc loc) {
@@ -504,8 +504,7 @@ TermId Material::mix(TermId a, TermId b, TermId t, SourceLoc loc) {
 
 // ---- strings and declarations ------------------------------------------------
 
-uint32_t Material::intern_string(std::string_view s) {
-    const uint32_t h = static_cast<uint32_t>(std::hash<std::string_view>{}(s));
+uint32_t Material::intern_string(std::string_view s, uint32_t h) {
     if (string_table_.empty()) string_table_.assign(16, Slot{});
     size_t slot;
     const uint32_t found = probe(string_table_, h, [&](uint32_t id) { return strings_[id] == s; }, slot);

@@ -61,7 +61,8 @@ public:
     TermId const_float(float v, SourceLoc loc = {});
     TermId const_triple(Type t, float x, float y, float z, SourceLoc loc = {});
     TermId const_color(float r, float g, float b, SourceLoc loc = {}) { return const_triple(Type::Color, r, g, b, loc); }
-    TermId const_string(std::string_view s, SourceLoc loc = {});
+    TermId const_string(std::string_view s, SourceLoc loc = {}) { return const_string(s, string_hash(s), loc); }
+    TermId const_string(std::string_view s, uint32_t hash, SourceLoc loc = {});  // hash: string_hash(s)
     TermId global(GlobalId g, SourceLoc loc = {});
     TermId param(uint32_t index, SourceLoc loc = {});
     // A call with an explicit result type. Folds when every argument is constant and
@@ -107,7 +108,11 @@ public:
     std::vector<TermId> summands(TermId c) const;
 
     // ---- strings and declarations ----------------------------------------
-    uint32_t intern_string(std::string_view s);
+    uint32_t intern_string(std::string_view s) { return intern_string(s, string_hash(s)); }
+    // The same with the string's hash (string_hash(s)) computed by the caller, e.g. once
+    // for a rule set's string constants, which every rewrite interns again.
+    uint32_t intern_string(std::string_view s, uint32_t hash);
+    static uint32_t string_hash(std::string_view s) { return static_cast<uint32_t>(std::hash<std::string_view>{}(s)); }
     const std::string& str(uint32_t id) const { return strings_[id]; }
     const std::string& const_str(TermId id) const { return strings_[terms_[id].ival]; }
     const Catalog& catalog() const { return *catalog_; }

@@ -4,8 +4,8 @@
 
 #include <cmath>
 #include <string>
-
-#include "emit/term_uses.h"
+#include <utility>
+#include <vector>
 
 namespace cl {
 namespace {
@@ -50,12 +50,32 @@ Json material_to_json(const Material& m, const SourceManager* sm) {
     if (m.root != kNoTerm) roots.push_back(m.root);
     for (const ShaderParam& p : m.params)
         if (p.default_value != kNoTerm) roots.push_back(p.default_value);
-    emit::TermUses uses(m, roots);
-
+    // Numbered in the order of a depth-first walk from the roots, children first in
+    // argument order: the numbering depends on the DAG alone, not on the order in
+    // which the arena happened to build its terms. Iterative, for deep DAGs.
     std::vector<int64_t> renum(m.size(), -1);
-    int64_t next = 0;
-    for (TermId id = 0; id < m.size(); ++id)
-        if (uses.reachable(id)) renum[id] = next++;
+    std::vector<TermId> order;
+    std::vector<std::pair<TermId, uint32_t>> stack;  // term, next child to visit
+    constexpr int64_t kOnStack = -2;
+    for (TermId r : roots) {
+        if (r >= m.size() || renum[r] != -1) continue;
+        renum[r] = kOnStack;
+        stack.push_back({r, 0});
+        while (!stack.empty()) {
+            auto& [id, next_kid] = stack.back();
+            if (next_kid < m.term(id).nkids) {
+                TermId k = m.kid(id, next_kid++);
+                if (renum[k] == -1) {
+                    renum[k] = kOnStack;
+                    stack.push_back({k, 0});  // may move `id`: not used again below
+                }
+                continue;
+            }
+            renum[id] = int64_t(order.size());
+            order.push_back(id);
+            stack.pop_back();
+        }
+    }
     auto ref = [&](TermId id) -> Json {
         if (id == kNoTerm || id >= m.size()) return nullptr;
         return renum[id];
@@ -84,8 +104,7 @@ Json material_to_json(const Material& m, const SourceManager* sm) {
     j["root"] = ref(m.root);
 
     Json terms = Json::array();
-    for (TermId id = 0; id < m.size(); ++id) {
-        if (renum[id] < 0) continue;
+    for (TermId id : order) {
         const Term& t = m.term(id);
         Json jt;
         jt["id"] = renum[id];

@@ -29,7 +29,11 @@ namespace cl {
 // }
 //
 // Only the terms reachable from the outputs, the root and the parameter defaults are
-// listed, renumbered 0..n-1 in arena order, so dead terms of the arena do not show.
+// listed, so dead terms of the arena do not show. They are numbered 0..n-1 in the
+// order of a depth-first walk from those roots (in that order), each term after its
+// children, which it visits in argument order: the ids depend on the DAG alone, not
+// on the order in which a rewrite built the terms. (Until session 9 the ids followed
+// the arena order; the list was, and is, children before parents.)
 // "value": int and float constants are numbers (floats in their shortest round-trip
 // spelling), triples [x, y, z], strings strings, globals their name, params
 // {"param": "Kd", "index": 0}. "args" names a closure's children (params then keywords).

@@ -12,7 +12,8 @@ nlohmann::ordered_json normal_form_json(const RewriteResult& r, const RuleSet& r
     j["rules"] = rs.path;
     j["normal_form"] = r.form.name;
     nlohmann::ordered_json fields = nlohmann::ordered_json::object();
-    for (auto& [name, id] : r.form.fields) {
+    for (const FormField& field : r.form.fields) {
+        const TermId id = field.term;
         nlohmann::ordered_json f;
         f["type"] = std::string(type_name(m.term(id).type));
         f["expr"] = printer.print(id);
@@ -23,7 +24,7 @@ nlohmann::ordered_json normal_form_json(const RewriteResult& r, const RuleSet& r
         } else {
             f["value"] = nullptr;  // varying: a function expression (bake it, issue 4)
         }
-        fields[std::string(name)] = std::move(f);
+        fields[std::string(field.name)] = std::move(f);
     }
     j["fields"] = std::move(fields);
     j["approximated"] = r.approximated;

@@ -102,13 +102,8 @@ public:
 
     Operand operand(TermId id) const { return {s_.state[id], s_.fbeg[id]}; }
 
-    // The term of field i of an operand's normal form. The field keeps it: the
-    // realisation reads the fields again as its slots, and need not intern it twice.
-    TermId field_term(const Operand& o, size_t i) {
-        Val& v = s_.fields[o.fbeg + i];
-        if (v.id == kNoTerm) v.id = ev_.term(v);
-        return v.id;
-    }
+    // Field i of an operand's normal form: its term if it has one, else its value.
+    const Val& field(const Operand& o, size_t i) const { return s_.fields[o.fbeg + i]; }
 
     TermId realise(TermId id) {
         Operand o = operand(id);
@@ -116,6 +111,7 @@ public:
         // The realisation's slot i is field i. The rules are done: their slots are free.
         ev_.load_slots(s_.fields.data() + o.fbeg, nf.fields.size());
         s_.memo.begin_application();
+        if (const TProgram* p = rs_.realise_program(o.state)) return ev_.realise(*p);
         return ev_.eval(nf.realise_tmpl);
     }
 
@@ -321,9 +317,13 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
         form.state = o.state;
         form.name = nf.name;
         // Sized once and filled in place: emplace_back re-reads both sizes per field.
+        // The values are read before the realisation, whose slots they are.
         const size_t n = nf.fields.size();
         form.fields.resize(n);
-        for (size_t i = 0; i < n; ++i) form.fields[i] = {nf.fields[i].name, pass.field_term(o, i)};
+        for (size_t i = 0; i < n; ++i) {
+            const Val& v = pass.field(o, i);
+            form.fields[i] = {nf.fields[i].name, v.id, v.c};
+        }
         m.root = pass.realise(old_root);
         for (ShaderOutput& out : m.outputs)
             if (out.value == old_root) out.value = m.root;
@@ -342,9 +342,15 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
     return form;
 }
 
+void intern_fields(Material& m, NormalFormValue& form) {
+    for (FormField& f : form.fields)
+        if (f.term == kNoTerm) f.term = intern_constant(m, f.value);
+}
+
 RewriteResult rewrite(const Material& in, const RuleSet& rs, const RewriteOptions& opt) {
     RewriteResult r{in, {}, {}, 0};
     r.form = rewrite_in_place(r.material, rs, opt, &r.approximated, &r.rules_applied);
+    intern_fields(r.material, r.form);
     return r;
 }
 

@@ -30,14 +30,27 @@ struct RewriteOptions {
     std::vector<uint32_t>* rule_hits = nullptr;  // when set (size = rule count), counts per rule
 };
 
-// The normal form the root reached: its state and the terms of its fields. The field
-// names are those of the RuleSet (a copy of each name per rewrite cost more than the
-// rest of building this value): valid while the rule set lives.
+// One field of a normal form: its name (the RuleSet's: valid while the rule set
+// lives; a copy of each name per rewrite cost more than the rest of building this
+// value) and its term. A constant field that the realisation did not need has no term
+// yet (kNoTerm) and its value in `value`, until intern_fields() builds it: most fields
+// are constants that the realised closures do not use (a zero clearcoat, emission or
+// transparency), and interning them cost a tenth of a rewrite.
+struct FormField {
+    std::string_view name;
+    TermId term = kNoTerm;
+    FoldValue value;
+};
+
+// The normal form the root reached: its state and its fields.
 struct NormalFormValue {
     int state = -1;
     std::string name;
-    std::vector<std::pair<std::string_view, TermId>> fields;
+    std::vector<FormField> fields;
 };
+
+// Builds the terms of the fields that have none yet (rewrite() does it for its result).
+void intern_fields(Material& m, NormalFormValue& form);
 
 struct RewriteResult {
     Material material;         // the input's arena plus the new terms; root is the realised form
@@ -55,7 +68,8 @@ RewriteResult rewrite(const Material& in, const RuleSet& rs, const RewriteOption
 
 // Rewrites `m` in place: new terms are added to its arena, m.root and its closure
 // outputs are replaced by their realised normal forms, and notes are appended.
-// Returns the root's normal form; `approximated` and `applied` report the rest.
+// Returns the root's normal form, whose constant fields may have no term yet (see
+// FormField); `approximated` and `applied` report the rest.
 NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOptions& opt,
                                  std::vector<std::string>* approximated = nullptr, size_t* applied = nullptr);
 

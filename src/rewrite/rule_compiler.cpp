@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <unordered_map>
 
+#include "algebra/material.h"
 #include "rewrite/compiler.h"
 
 namespace cl::rw {
@@ -58,6 +59,11 @@ bool compile_rules(const ast::File& f, RuleSet& rs, Diagnostics& diag, bool opti
         for (auto& w : r.wheres) rs.pslots = std::max<uint32_t>(rs.pslots, w.first + 1u);
     }
     for (const NormalForm& nf : rs.states) rs.pslots = std::max<uint32_t>(rs.pslots, uint32_t(nf.fields.size()));
+    for (ConstValue& c : rs.consts)
+        if (c.type == Type::String) {
+            c.s_hash = Material::string_hash(c.s);
+            c.s_hashed = true;
+        }
     if (optimise) {
         detail::optimise_templates(rs);
         detail::plan_bindings(rs);

@@ -91,9 +91,11 @@ enum class POp : uint8_t {
     Option,   // a: option index
     Global,   // a: GlobalId
     Call,     // a: Fn; n arguments in src
-    // The commonest folds of a float or triple Call, as fold_call does them (lane by
-    // lane; luminance of a float result); a Call when they do not fold.
+    // The commonest folds of a float Call, as fold_call does them (lane by lane;
+    // luminance of a float result); a Call when they do not fold.
     Add, Sub, Mul, Div, Min, Max, Pow, Neg, Sqrt, Clamp, Mix, Luminance,
+    // The same folds of a triple result (type: which triple), three lanes each.
+    AddT, SubT, MulT, DivT, MinT, MaxT, PowT, NegT, SqrtT, ClampT, MixT,
     Convert,  // src[0] converted to type
     Same,     // src[0], src[1]
     Branch,   // jump to a if src[0] is a zero constant; on a varying one, the walk
@@ -106,8 +108,23 @@ enum class POp : uint8_t {
                  // canonical already)
     Guard,       // ends the program as failed unless src[0] passes (a: 1 for `maybe`)
     StoreField,  // field a of the result = src[0], canonical (n as for StoreSlot)
+    // Only in a normal form's realisation program (RuleSet::realise_programs), which
+    // builds its closures in the walk's order (template_program.cpp):
+    Term,           // dst = closure argument a (a PArg) with its term made
+    Closure,        // dst = closure a of the n arguments pargs[src[0] | src[1] << 16 ...]
+    ScaleBegin,     // weight src[0]: 0 -> dst = the null closure, jump to a; 1 -> dst marks
+                    // a unit weight; else dst = the weight's term. Then the closure's code
+    ScaleEnd,       // dst = src[0] for a unit weight, else the scale of dst's term by it
+    AddClosures,    // dst = src[0] + src[1]
+    LayerClosures,  // dst = layer(src[0], src[1])
+    NullClosure,    // dst = the null closure
 };
 // dst is a register; src are operands (Branch: src[1] is an index into pselects).
+
+// An argument of a realisation's closure (POp::Closure, POp::Term): an operand, or with
+// kPArgConst the index of a non-numeric constant of RuleSet::consts (a string), whose
+// term the evaluator keeps for the whole rewrite.
+constexpr uint32_t kPArgConst = 0x80000000u;
 
 struct PInstr {
     POp op = POp::Move;
@@ -135,6 +152,8 @@ struct ConstValue {
     float f[3] = {0, 0, 0};
     int i = 0;
     std::string s;
+    uint32_t s_hash = 0;  // Material::string_hash(s), when s_hashed: a rewrite interns s again
+    bool s_hashed = false;
 };
 
 // ---- the target --------------------------------------------------------------
@@ -258,6 +277,7 @@ public:
     std::vector<TProgram> programs;
     std::vector<PInstr> pcode;
     std::vector<PSelect> pselects;
+    std::vector<uint32_t> pargs;  // the realisation programs' closure arguments (PArg)
     std::vector<Val> pconsts;  // the numeric constants as the evaluator folds them
     uint32_t pregisters = 0;         // the most registers a program uses
     // The slots the evaluator provides: the most any rule binds or any normal form
@@ -276,6 +296,15 @@ public:
     std::vector<TProgram> rule_programs;
     bool has_rule_program(size_t rule) const {
         return rule < rule_programs.size() && (rule_programs[rule].count || !rules[rule].const_fields.empty());
+    }
+    // One program per normal form (count 0: none, the walk realises it): its
+    // realisation template's closures and arguments, built as the walk builds them.
+    // Clearing it makes the rewriter walk (test_realise_programs.cpp compares the two).
+    std::vector<TProgram> realise_programs;
+    const TProgram* realise_program(int state) const {
+        return size_t(state) < realise_programs.size() && realise_programs[size_t(state)].count
+                   ? &realise_programs[size_t(state)]
+                   : nullptr;
     }
 
     // Test switch: false makes a rewrite take the general paths that the realisation's

@@ -189,8 +189,9 @@ TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, 
 namespace {
 
 // One lane-wise fold of N constants, as fold_lanewise does it for a float or triple
-// result: the lanes of the result type, scalars broadcast, no NaN or Inf.
-template <size_t N, class F>
+// result: the lanes of the result type, scalars broadcast, no NaN or Inf. Triple: the
+// result type is a triple (the instruction is specialised at load time).
+template <size_t N, bool Triple, class F>
 inline bool fold_lanes(const PInstr& in, const Val* file, Val& d, F f) {
     const Val* a[N];
     for (size_t i = 0; i < N; ++i) {
@@ -207,7 +208,7 @@ inline bool fold_lanes(const PInstr& in, const Val* file, Val& d, F f) {
     // fold that fails leaves it to run_call, which overwrites all of it.
     float* r = d.c.v;
     r[0] = lane(0);
-    if (is_triple(t)) {
+    if constexpr (Triple) {
         r[1] = lane(1);
         r[2] = lane(2);
         if (!std::isfinite(r[0]) || !std::isfinite(r[1]) || !std::isfinite(r[2])) return false;
@@ -272,9 +273,12 @@ bool TemplateEval::exec(const TProgram& p, Val* fields) {
 // The kernel goes in as a lambda, not a function pointer: each fold then has its own
 // instantiation of fold_lanes, with the kernel inlined (one shared instantiation per
 // arity called the kernels indirectly, once per lane).
-#define CL_FOLD(OP, N, KERNEL)                                                                              \
-    case POp::OP:                                                                                           \
-        if (!fold_lanes<N>(in, r, r[in.dst], [](auto... x) { return KERNEL(x...); })) run_call(in); \
+#define CL_FOLD(OP, N, KERNEL)                                                                                   \
+    case POp::OP:                                                                                                \
+        if (!fold_lanes<N, false>(in, r, r[in.dst], [](auto... x) { return KERNEL(x...); })) run_call(in);      \
+        break;                                                                                                   \
+    case POp::OP##T:                                                                                             \
+        if (!fold_lanes<N, true>(in, r, r[in.dst], [](auto... x) { return KERNEL(x...); })) run_call(in);       \
         break;
             CL_FOLD(Add, 2, k::add)
             CL_FOLD(Sub, 2, k::sub)
@@ -355,6 +359,40 @@ bool TemplateEval::exec(const TProgram& p, Val* fields) {
                 fields[in.a] = in.n ? v : canonical(v);
                 break;
             }
+            // The realisation's closures: the walk's compute(), on registers.
+            case POp::Term: r[in.dst] = closure_val(arg_term(uint32_t(in.a))); break;
+            case POp::Closure: {
+                TermId a[kMaxArgs];
+                const uint32_t* args = rs_.pargs.data() + (uint32_t(in.src[0]) | uint32_t(in.src[1]) << 16);
+                for (uint8_t i = 0; i < in.n; ++i) a[i] = arg_term(args[i]);
+                r[in.dst] = closure_val(m_.closure(uint32_t(in.a), std::span<const TermId>(a, in.n)));
+                break;
+            }
+            case POp::ScaleBegin: {
+                // As scale(): a weight of 0 drops the closure, 1 keeps it unscaled.
+                const Val& w = opnd(in.src[0]);
+                if (const_zero(w)) {
+                    r[in.dst] = closure_val(m_.null_closure());
+                    next = code + in.a;
+                    break;
+                }
+                r[in.dst] = closure_val(const_one(w) ? kNoTerm : operand_term(in.src[0]));
+                break;
+            }
+            case POp::ScaleEnd: {
+                Val& s = r[in.dst];
+                const TermId c = opnd(in.src[0]).id;
+                s = closure_val(s.id == kNoTerm ? c : m_.scale(s.id, c));
+                break;
+            }
+            case POp::AddClosures: {
+                // As compute(): the null closure adds nothing.
+                const TermId a = opnd(in.src[0]).id, b = opnd(in.src[1]).id;
+                r[in.dst] = closure_val(m_.is_null_closure(b) ? a : m_.is_null_closure(a) ? b : m_.add(a, b));
+                break;
+            }
+            case POp::LayerClosures: r[in.dst] = closure_val(m_.layer(opnd(in.src[0]).id, opnd(in.src[1]).id)); break;
+            case POp::NullClosure: r[in.dst] = closure_val(m_.null_closure()); break;
             // The program builder emits only the operations above: no range check.
             default: __builtin_unreachable();
         }
@@ -427,13 +465,17 @@ TermId TemplateEval::term(const Val& v) {
     if (v.id != kNoTerm) return v.id;
     TermId id = memo_.const_term(v.c);
     if (id != kNoTerm) return id;
-    switch (v.c.type) {
-        case Type::Int: id = m_.const_int(int(v.c.v[0])); break;
-        case Type::Float: id = m_.const_float(v.c.v[0]); break;
-        default: id = m_.const_triple(v.c.type, v.c.v[0], v.c.v[1], v.c.v[2]); break;
-    }
+    id = intern_constant(m_, v.c);
     memo_.put_const_term(v.c, id);
     return id;
+}
+
+TermId intern_constant(Material& m, const FoldValue& c) {
+    switch (c.type) {
+        case Type::Int: return m.const_int(int(c.v[0]));
+        case Type::Float: return m.const_float(c.v[0]);
+        default: return m.const_triple(c.type, c.v[0], c.v[1], c.v[2]);
+    }
 }
 
 TermId TemplateEval::constant(int32_t index) {
@@ -444,7 +486,7 @@ TermId TemplateEval::constant(int32_t index) {
     switch (v.type) {
         case Type::Int: c = m_.const_int(v.i); break;
         case Type::Float: c = m_.const_float(v.f[0]); break;
-        case Type::String: c = m_.const_string(v.s); break;
+        case Type::String: c = v.s_hashed ? m_.const_string(v.s, v.s_hash) : m_.const_string(v.s); break;
         default:
             if (is_triple(v.type)) c = m_.const_triple(v.type, v.f[0], v.f[1], v.f[2]);
             else c = m_.const_float(v.f[0]);  // arrays have no constant form: never reached

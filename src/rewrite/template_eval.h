@@ -61,6 +61,8 @@ inline bool fold_to_triple(const FoldValue& x, Type t, FoldValue& out) {
 }
 // The value of a numeric template constant (ints and floats broadcast).
 FoldValue const_fold_value(const ConstValue& c);
+// The constant term of a folded numeric value, as the evaluator interns it.
+TermId intern_constant(Material& m, const FoldValue& c);
 
 // Memoised template values (see TMemo), reused from one rewrite to the next: every
 // entry carries the stamp of the pass or application that computed it, so starting a
@@ -164,6 +166,12 @@ public:
     // Runs a rule's program (RuleSet::rule_programs) on the slots: its where-bindings
     // go to the slots, its fields to `fields`; false if a guard fails.
     bool run_rule(const TProgram& p, Val* fields) { return exec(p, fields); }
+    // Runs a normal form's realisation program (RuleSet::realise_programs) on the
+    // slots; returns the closure it built.
+    TermId realise(const TProgram& p) {
+        exec(p, nullptr);
+        return operand_term(p.result);
+    }
 
 private:
     // The term of value v of `node`; a memoised node keeps the term it interned.
@@ -190,10 +198,18 @@ private:
     void run_call(const PInstr& in);
     // The term of an operand's value.
     TermId operand_term(uint16_t x);
+    // The term of a closure argument of a realisation program (a PArg).
+    TermId arg_term(uint32_t a) { return a & kPArgConst ? constant(int32_t(a & ~kPArgConst)) : operand_term(uint16_t(a)); }
+    Val closure_val(TermId id) const {
+        Val v;
+        v.id = id;
+        return v;
+    }
     // A call that did not fold, on its arguments' terms.
     Val make_call(Fn fn, Type t, const TermId* ids, size_t n);
     template <size_t N>
     Val call_n(const TNode& t, const uint32_t* kids);
+    // The term of constant `index` of the rule set, kept for the rest of the rewrite.
     TermId constant(int32_t index);
     Val call(const TNode& t, const uint32_t* kids);
     Val scale(const uint32_t* kids);

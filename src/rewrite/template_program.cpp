@@ -45,9 +45,16 @@ bool pure_op(const RuleSet& rs, const TNode& t) {
     }
 }
 
+// The fold of a float result as the fold of triple result type t: the triple folds
+// follow the float ones in the same order (rule_set.h).
+POp triple_fold(POp op, Type t) {
+    if (!is_triple(t) || op == POp::Call || op == POp::Luminance) return op;
+    return POp(uint8_t(op) - uint8_t(POp::Add) + uint8_t(POp::AddT));
+}
+
 // The specialised instruction of a call (Call if none): only float and triple results,
 // since fold_call treats ints apart.
-POp call_op(Fn fn, uint16_t nargs, Type t) {
+POp float_call_op(Fn fn, uint16_t nargs, Type t) {
     if (t == Type::Int) return POp::Call;
     switch (nargs) {
         case 1:
@@ -73,6 +80,11 @@ POp call_op(Fn fn, uint16_t nargs, Type t) {
         default: return POp::Call;
     }
 }
+
+// The instruction of a call, specialised by result type: a fold of a triple result
+// then skips the test of its type per step.
+POp call_op(Fn fn, uint16_t nargs, Type t) { return triple_fold(float_call_op(fn, nargs, t), t); }
+static_assert(uint8_t(POp::MixT) - uint8_t(POp::AddT) == uint8_t(POp::Mix) - uint8_t(POp::Add));
 
 bool leaf_op(TOp op) { return op == TOp::Slot || op == TOp::Const || op == TOp::Option || op == TOp::Global; }
 
@@ -127,6 +139,9 @@ public:
             if (rs_.tprogram[x] < 0 && !leaf_op(rs_.tnodes[x].op) && pure(x, 0)) compile(x);
         rs_.rule_programs.assign(rs_.rules.size(), TProgram{});
         for (size_t i = 0; i < rs_.rules.size(); ++i) rs_.rule_programs[i] = compile_rule(rs_.rules[i]);
+        rs_.pargs.clear();
+        rs_.realise_programs.assign(rs_.states.size(), TProgram{});
+        for (size_t i = 0; i < rs_.states.size(); ++i) rs_.realise_programs[i] = compile_realise(rs_.states[i]);
         relocate();
     }
 
@@ -145,6 +160,8 @@ private:
             rs_.pcode.clear();
             rs_.pselects.clear();
             rs_.rule_programs.assign(rs_.rules.size(), TProgram{});
+            rs_.realise_programs.assign(rs_.states.size(), TProgram{});
+            rs_.pargs.clear();
             for (Rule& r : rs_.rules) r.const_fields.clear();
             return;
         }
@@ -152,6 +169,7 @@ private:
             const uint32_t bank = x >> kOperandIndexBits, i = x & ((1u << kOperandIndexBits) - 1);
             return uint16_t(bank == kOperandRegister ? i : bank == kOperandSlot ? slots + i : consts + i);
         };
+        auto flat_arg = [&](uint32_t a) { return a & kPArgConst ? a : flat(uint16_t(a)); };
         for (PInstr& in : rs_.pcode) {
             switch (in.op) {
                 case POp::Option: case POp::Global: case POp::Jump: case POp::Walk: break;
@@ -161,16 +179,21 @@ private:
                     in.src[0] = flat(in.src[0]);
                     break;
                 case POp::Convert: case POp::Move: case POp::Guard: in.src[0] = flat(in.src[0]); break;
-                case POp::Same:
+                case POp::Same: case POp::AddClosures: case POp::LayerClosures:
                     in.src[0] = flat(in.src[0]);
                     in.src[1] = flat(in.src[1]);
                     break;
+                case POp::ScaleBegin: case POp::ScaleEnd: in.src[0] = flat(in.src[0]); break;
+                case POp::Term: in.a = int32_t(flat_arg(uint32_t(in.a))); break;
+                case POp::Closure: case POp::NullClosure: break;  // Closure: src is an index into pargs
                 default:  // Call and the folds: n arguments
                     for (uint8_t i = 0; i < in.n; ++i) in.src[i] = flat(in.src[i]);
                     break;
             }
         }
         for (TProgram& p : rs_.programs) p.result = flat(p.result);
+        for (TProgram& p : rs_.realise_programs) p.result = flat(p.result);
+        for (uint32_t& a : rs_.pargs) a = flat_arg(a);
         rs_.program_id = next_id++;
     }
 
@@ -247,6 +270,130 @@ private:
         if (any_const) r.const_fields = std::move(const_fields);
         if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
         return {begin_, here(), 0};
+    }
+
+    // A normal form's realisation as one program: the closures of its template and
+    // their arguments, built in the walk's order (TemplateEval::compute), so that the
+    // arena gets the walk's terms in the walk's order. Empty if it does not fit.
+    TProgram compile_realise(const NormalForm& nf) {
+        begin_ = uint32_t(rs_.pcode.size());
+        selects_begin_ = rs_.pselects.size();
+        const size_t pargs_begin = rs_.pargs.size();
+        nregs_ = 0;
+        failed_ = false;
+        uint16_t result = emit_closure(nf.realise_tmpl, 0);
+        restore(0);
+        for (uint32_t x : assigned_) reg_[x] = kNone;
+        assigned_.clear();
+        if (failed_ || here() == 0) {
+            rs_.pcode.resize(begin_);
+            rs_.pselects.resize(selects_begin_);
+            rs_.pargs.resize(pargs_begin);
+            return {};
+        }
+        if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
+        return {begin_, here(), result};
+    }
+
+    // Emits the code building closure node x; returns its operand. The walk builds an
+    // argument's term right after its value, and a weight's before the closure it
+    // scales; so does this code, except that an argument whose value needs no code
+    // (a slot, a constant, a register already computed) has its term made by the
+    // next instruction that may build terms: moving it past instructions that build
+    // none changes no order.
+    uint16_t emit_closure(uint32_t x, int depth) {
+        const TNode t = rs_.tnodes[x];
+        if (avail_[x] || failed_) return reg_[x] == kNone ? 0 : reg_[x];
+        if (depth > kMaxDepth) {
+            failed_ = true;
+            return 0;
+        }
+        const uint32_t* k = rs_.tkids.data() + t.kids;
+        PInstr in;
+        in.type = t.type;
+        in.a = t.a;
+        switch (t.op) {
+            case TOp::Closure: {
+                if (t.nkids > TemplateEval::kMaxArgs) {
+                    failed_ = true;
+                    return 0;
+                }
+                std::vector<uint32_t> args;
+                size_t pending = 0;  // args[pending..] have no term yet
+                for (uint16_t i = 0; i < t.nkids; ++i) {
+                    if (needs_code(k[i]))
+                        for (; pending < args.size(); ++pending) args[pending] = make_term(args[pending]);
+                    args.push_back(emit_arg(k[i]));
+                }
+                const size_t at = rs_.pargs.size();
+                if (at + args.size() > 0xffffffffu) failed_ = true;
+                rs_.pargs.insert(rs_.pargs.end(), args.begin(), args.end());
+                in.op = POp::Closure;
+                in.n = uint8_t(t.nkids);
+                in.src[0] = uint16_t(at & 0xffff);
+                in.src[1] = uint16_t(at >> 16);
+                break;
+            }
+            case TOp::Scale: {
+                // The weight first; a weight of 0 skips the closure's code, so what it
+                // computes is not available after it (as for the arms of a select).
+                PInstr begin;
+                begin.op = POp::ScaleBegin;
+                begin.src[0] = emit_root(k[0]);
+                begin.dst = reg(x);
+                const uint32_t at = here();
+                push(begin);
+                const size_t outer = marked_.size();
+                PInstr end;
+                end.op = POp::ScaleEnd;
+                end.src[0] = emit_closure(k[1], depth + 1);
+                end.dst = begin.dst;
+                push(end);
+                restore(outer);
+                if (failed_) return 0;
+                rs_.pcode[begin_ + at].a = int32_t(here());
+                mark(x);
+                return begin.dst;
+            }
+            case TOp::Add: case TOp::Layer:
+                in.op = t.op == TOp::Add ? POp::AddClosures : POp::LayerClosures;
+                in.src[0] = emit_closure(k[0], depth + 1);
+                in.src[1] = emit_closure(k[1], depth + 1);
+                break;
+            case TOp::Null: in.op = POp::NullClosure; break;
+            default: return emit_root(x);  // e.g. a select of closures: the walk builds it
+        }
+        in.dst = reg(x);
+        push(in);
+        mark(x);
+        return in.dst;
+    }
+
+    // Whether the value of argument node x needs instructions that may build terms.
+    bool needs_code(uint32_t x) const {
+        const TNode& t = rs_.tnodes[x];
+        return !(t.op == TOp::Slot || t.op == TOp::Const || avail_[x]);
+    }
+
+    // The PArg of a closure argument: a string constant by index, else an operand.
+    uint32_t emit_arg(uint32_t x) {
+        const TNode& t = rs_.tnodes[x];
+        if (t.op == TOp::Const && !numeric_const(rs_, t)) return kPArgConst | uint32_t(t.a);
+        return emit_root(x);
+    }
+
+    // A Term instruction for argument `a`; returns the register that holds it.
+    uint32_t make_term(uint32_t a) {
+        if (nregs_ >= kMaxRegisters) {
+            failed_ = true;
+            return 0;
+        }
+        PInstr in;
+        in.op = POp::Term;
+        in.a = int32_t(a);
+        in.dst = uint16_t(nregs_++);
+        push(in);
+        return in.dst;
     }
 
     // The operand of a root of a rule's program: a pure node's code, or the walk of

@@ -13,10 +13,14 @@
 // of a shared machine are pessimistic.
 //
 // Usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--target NAME] [--dump FILE]
-//                      [--times FILE] [CORPUS...]
+//                      [--dump-canonical FILE] [--times FILE] [CORPUS...]
 // --target runs that target only (default: all three), e.g. under callgrind.
 // --dump writes every rewritten material (target, normal form, emitted OSL) to FILE, so
 // that two builds can be compared for identical output over the whole corpus.
+// --dump-canonical writes every rewritten material as canonical text instead
+// (canonical_dump.h): terms by structure, strings by value, constants exactly, so that
+// two builds whose arenas order the terms differently can be compared for the same
+// material.
 // --times writes one line per material and target: target, rewrite-alone median in us,
 // path (e.g. to pick the materials around the median for a callgrind run).
 // A CORPUS is a directory (every .osl below it) or a manifest file (one path a line,
@@ -37,6 +41,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "canonical_dump.h"
 #include "emit/emit_osl.h"
 #include "frontend/frontend.h"
 #include "rewrite/rewriter.h"
@@ -111,6 +116,7 @@ struct Settings {
     size_t limit = 0;
     bool full = true;
     std::string dump;   // file for the rewritten materials, empty for none
+    std::string canonical;  // file for the canonical dump, empty for none
     std::string times;  // file for the per-material medians, empty for none
     std::string target; // the only target to run, empty for all
 };
@@ -148,7 +154,7 @@ void print_row(const char* what, const std::vector<double>& per_material) {
 
 // Runs every target over one corpus; returns false if a rewrite or emit failed.
 bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, const Settings& set, FILE* dump,
-                  FILE* times) {
+                  FILE* canonical, FILE* times) {
     for (const char* name : kTargets) {
         if (!set.target.empty() && set.target != name) continue;
         cl::SourceManager sm;
@@ -182,6 +188,11 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
                 cl::rw::RewriteResult res = cl::rw::rewrite(*in.material, *rs, opt);
                 std::fprintf(dump, "=== %s -> %s (%s)\n%s", in.path.c_str(), name, res.form.name.c_str(),
                              cl::emit_osl(res.material).c_str());
+            }
+            if (canonical) {
+                cl::rw::RewriteResult res = cl::rw::rewrite(*in.material, *rs, opt);
+                std::fprintf(canonical, "=== %s -> %s (%s)\n%s", in.path.c_str(), name, res.form.name.c_str(),
+                             cl::bench::canonical_dump(res.material).c_str());
             }
             hot.push_back(percentile(t_hot, 0.5));
             if (times) std::fprintf(times, "%s\t%.3f\t%s\n", name, hot.back(), in.path.c_str());
@@ -228,11 +239,12 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--limit") && i + 1 < argc) set.limit = size_t(std::atol(argv[++i]));
         else if (!std::strcmp(argv[i], "--no-full")) set.full = false;
         else if (!std::strcmp(argv[i], "--dump") && i + 1 < argc) set.dump = argv[++i];
+        else if (!std::strcmp(argv[i], "--dump-canonical") && i + 1 < argc) set.canonical = argv[++i];
         else if (!std::strcmp(argv[i], "--times") && i + 1 < argc) set.times = argv[++i];
         else if (!std::strcmp(argv[i], "--target") && i + 1 < argc) set.target = argv[++i];
         else if (argv[i][0] == '-') {
             std::fprintf(stderr, "usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--target NAME] "
-                                 "[--dump FILE] [--times FILE] [CORPUS...]\n");
+                                 "[--dump FILE] [--dump-canonical FILE] [--times FILE] [CORPUS...]\n");
             return 2;
         } else {
             corpora.push_back(argv[i]);
@@ -253,6 +265,11 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "bench_rewrite: cannot write %s\n", set.dump.c_str());
         return 2;
     }
+    std::unique_ptr<FILE, int (*)(FILE*)> canonical(nullptr, &std::fclose);
+    if (!set.canonical.empty() && !(canonical = {std::fopen(set.canonical.c_str(), "w"), &std::fclose})) {
+        std::fprintf(stderr, "bench_rewrite: cannot write %s\n", set.canonical.c_str());
+        return 2;
+    }
     std::unique_ptr<FILE, int (*)(FILE*)> times(nullptr, &std::fclose);
     if (!set.times.empty() && !(times = {std::fopen(set.times.c_str(), "w"), &std::fclose})) {
         std::fprintf(stderr, "bench_rewrite: cannot write %s\n", set.times.c_str());
@@ -265,7 +282,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "bench_rewrite: no materials in %s\n", corpus.c_str());
             return 1;
         }
-        if (!bench_corpus(corpus, inputs, set, dump.get(), times.get())) {
+        if (!bench_corpus(corpus, inputs, set, dump.get(), canonical.get(), times.get())) {
             std::fprintf(stderr, "bench_rewrite: a rewrite or emit failed on %s\n", corpus.c_str());
             return 1;
         }

@@ -252,17 +252,22 @@ TEST_CASE("emit: JSON lists the reachable terms, renumbered", "[emit]") {
     const auto& terms = j["terms"];
     REQUIRE(terms.size() == 5);  // N, "", diffuse, color(0.5), scale
     for (size_t i = 0; i < terms.size(); ++i) CHECK(terms[i]["id"] == i);
-    CHECK(terms[0]["op"] == "global");
-    CHECK(terms[0]["value"] == "N");
-    CHECK(terms[0]["type"] == "normal");
-    CHECK(terms[0]["loc"]["file"] == "m.osl");
-    CHECK(terms[0]["loc"]["line"] == 1);
-    CHECK(terms[0]["loc"]["col"] == 5);
+    // Numbered by a depth-first walk from the root, children first in argument order:
+    // the scale's weight, then the diffuse's N and label, the diffuse, the scale.
+    CHECK(terms[0]["type"] == "color");
+    CHECK(terms[1]["op"] == "global");
+    CHECK(terms[1]["value"] == "N");
+    CHECK(terms[1]["type"] == "normal");
+    CHECK(terms[1]["loc"]["file"] == "m.osl");
+    CHECK(terms[1]["loc"]["line"] == 1);
+    CHECK(terms[1]["loc"]["col"] == 5);
+    CHECK(terms[4]["op"] == "scale");
+    CHECK(j["root"] == 4);
     auto closure = std::find_if(terms.begin(), terms.end(), [](const nlohmann::json& t) { return t["op"] == "closure"; });
     REQUIRE(closure != terms.end());
     CHECK((*closure)["closure"] == "diffuse");
     CHECK((*closure)["args"] == nlohmann::json::array({"N", "label"}));
-    CHECK((*closure)["kids"][0] == 0);
+    CHECK((*closure)["kids"][0] == 1);
     const auto& root = terms[j["root"].get<size_t>()];
     CHECK(root["op"] == "scale");
     CHECK(j["outputs"][0]["name"] == "Ci");
@@ -272,7 +277,7 @@ TEST_CASE("emit: JSON lists the reachable terms, renumbered", "[emit]") {
     CHECK((*weight)["value"] == nlohmann::json::array({0.5, 0.5, 0.5}));
     // Without a SourceManager the file is its id.
     nlohmann::json k = nlohmann::json::parse(emit_json(m));
-    CHECK(k["terms"][0]["loc"]["file"] == file);
+    CHECK(k["terms"][1]["loc"]["file"] == file);
     // Stable: the same material prints the same text.
     CHECK(emit_json(m, &sm) == emit_json(m, &sm));
 }

@@ -95,6 +95,7 @@ inline Outcome rewrite_text(const std::string& input, const std::string& target_
     RewriteOptions opt = counting_options(target_name);
     opt.overrides = std::move(overrides);
     o.form = rewrite_in_place(*o.material, target(target_name), opt);
+    intern_fields(*o.material, o.form);
     auto inv = check_invariants(*o.material);
     if (!inv.empty()) o.error = "invariant: " + inv[0];
     return o;
@@ -131,8 +132,8 @@ inline std::string check_fields(const std::string& input, const std::string& tar
     if (o.form.name != state) return "reached " + o.form.name + ", expected " + state;
     for (auto& [name, text] : fields) {
         TermId got = kNoTerm;
-        for (auto& [n, id] : o.form.fields)
-            if (n == name) got = id;
+        for (const FormField& f : o.form.fields)
+            if (f.name == name) got = f.term;
         if (got == kNoTerm) return "no field " + name;
         SourceManager sm;
         Diagnostics diag(sm);

@@ -87,9 +87,9 @@ TEST_CASE("every catalog closure alone simplifies to every target", "[rewrite][c
             rw::RewriteResult r = rw::rewrite(m, rs, opt);
             REQUIRE(r.form.state >= 0);
             check_output(r.material, target);
-            for (auto& [name, id] : r.form.fields) {
+            for (const rw::FormField& f : r.form.fields) {
                 float v[3];
-                if (r.material.const_value(id, v))
+                if (r.material.const_value(f.term, v))
                     for (float x : v) CHECK(std::isfinite(x));
             }
             // The output prints and re-parses, and is a fixed point of the target.
@@ -128,9 +128,9 @@ TEST_CASE("colour-array ramps average their colours", "[rewrite][catalog]") {
             INFO(target << " " << closure);
             // The mean colour (0.4, 0.4, 0.4) lands in the albedo, f0 or base colour.
             bool found = false;
-            for (auto& [name, id] : r.form.fields) {
+            for (const rw::FormField& f : r.form.fields) {
                 float v[3];
-                if ((name == "albedo" || name == "f0" || name == "base_color") && r.material.const_value(id, v))
+                if ((f.name == "albedo" || f.name == "f0" || f.name == "base_color") && r.material.const_value(f.term, v))
                     found = found || (std::abs(v[0] - 0.4f) < 1e-4f && std::abs(v[1] - 0.4f) < 1e-4f);
             }
             CHECK(found);

@@ -73,7 +73,7 @@ TEST_CASE("diffuse: n-ary sums have no argument limit", "[rewrite][diffuse]") {
     REQUIRE(o.error.empty());
     CHECK(o.form.name == "Diffuse");
     float v[3];
-    REQUIRE(o.material->const_value(o.form.fields[0].second, v));
+    REQUIRE(o.material->const_value(o.form.fields[0].term, v));
     // Mean of A(sigma) over sigma = 0..39: dominated by A -> 0.5 for large sigma.
     CHECK(v[0] > 0.5f);
     CHECK(v[0] < 0.6f);

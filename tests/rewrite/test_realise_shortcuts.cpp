@@ -77,6 +77,9 @@ TEST_CASE("constants and globals intern as leaves to the terms intern() makes") 
     REQUIRE(fresh.global(GlobalId::N) == n);
     TermId s = fresh.const_string("ggx");
     REQUIRE(fresh.intern(Op::Const, Type::String, fresh.intern_string("ggx"), nullptr, {}) == s);
+    // A string hashed by the caller (a rule set's constants) is the same string.
+    REQUIRE(fresh.const_string("ggx", Material::string_hash("ggx")) == s);
+    REQUIRE(fresh.intern_string("beckmann", Material::string_hash("beckmann")) == fresh.intern_string("beckmann"));
     // Everything made before the table grew is found again, and the invariants hold.
     for (size_t i = 0; i < ids.size(); i += 3) {
         const Term& t = m.term(ids[i]);

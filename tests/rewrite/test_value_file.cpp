@@ -17,10 +17,30 @@ using namespace cl::rw::test;
 
 namespace {
 
-// The operands of an instruction (Branch: only its condition; src[1] is a select).
-std::vector<uint16_t> operands(const PInstr& in) {
+// A realisation argument's operand (none for a string constant).
+void add_arg(std::vector<uint16_t>& out, uint32_t a) {
+    if (!(a & kPArgConst)) out.push_back(uint16_t(a));
+}
+
+// The operands of an instruction (Branch: only its condition; src[1] is a select;
+// Closure: its arguments in RuleSet::pargs).
+std::vector<uint16_t> operands(const RuleSet& rs, const PInstr& in) {
     switch (in.op) {
-        case POp::Option: case POp::Global: case POp::Jump: case POp::Walk: return {};
+        case POp::Option: case POp::Global: case POp::Jump: case POp::Walk: case POp::NullClosure: return {};
+        case POp::ScaleBegin: case POp::ScaleEnd: return {in.src[0]};
+        case POp::AddClosures: case POp::LayerClosures: return {in.src[0], in.src[1]};
+        case POp::Term: {
+            std::vector<uint16_t> out;
+            add_arg(out, uint32_t(in.a));
+            return out;
+        }
+        case POp::Closure: {
+            std::vector<uint16_t> out;
+            const size_t at = uint32_t(in.src[0]) | uint32_t(in.src[1]) << 16;
+            REQUIRE(at + in.n <= rs.pargs.size());
+            for (size_t i = 0; i < in.n; ++i) add_arg(out, rs.pargs[at + i]);
+            return out;
+        }
         case POp::Branch: case POp::Convert: case POp::Move: case POp::Guard: case POp::StoreSlot:
         case POp::StoreField: return {in.src[0]};
         case POp::Same: return {in.src[0], in.src[1]};
@@ -48,7 +68,7 @@ TEST_CASE("program operands index the value file: registers, then slots, then co
         size_t slots = 0, consts = 0, stores = 0;
         for (const PInstr& in : rs->pcode) {
             REQUIRE(in.dst < std::max<uint32_t>(rs->pregisters, 1));
-            for (uint16_t x : operands(in)) {
+            for (uint16_t x : operands(*rs, in)) {
                 REQUIRE(x < rs->file_size());
                 slots += x >= rs->file_slots() && x < rs->file_consts();
                 consts += x >= rs->file_consts();
@@ -61,6 +81,7 @@ TEST_CASE("program operands index the value file: registers, then slots, then co
             }
         }
         for (const TProgram& p : rs->programs) REQUIRE(p.result < rs->file_size());
+        for (const TProgram& p : rs->realise_programs) REQUIRE(p.result < rs->file_size());
         CHECK(slots > 0);
         CHECK(consts > 0);
         CHECK(stores > 0);
