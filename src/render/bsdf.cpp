@@ -36,11 +36,16 @@ void Bsdf::add(const Frame& frame, const LobeModel& model, Rgb weight) {
     }
     Entry& e = entries_[count_++];
     e.lobe.frame = frame;
-    e.lobe.model = model;
     e.weight = weight;
-    e.delta = e.lobe.is_delta();
-    e.pass_through = std::holds_alternative<TransparentLobe>(model);
-    e.side = scattering_side(model);
+    // One visit copies the model (its own size, not the variant's: nothing for diffuse)
+    // and reads what the entry records of it.
+    const Traits t = visit_model(model, [&e](const auto& m) {
+        e.lobe.model.template emplace<std::decay_t<decltype(m)>>(m);
+        return traits_of(m);
+    });
+    e.delta = t.delta;
+    e.pass_through = t.pass_through;
+    e.side = t.side;
 }
 
 // Conservative: a model not listed here is taken to scatter from any direction, which
@@ -48,23 +53,20 @@ void Bsdf::add(const Frame& frame, const LobeModel& model, Rgb weight) {
 // where the test in prepare() fails. It can be 0 where the test passes too (refraction
 // only, beyond the critical angle of the macro normal, where the tabulated split says
 // 0 but rough microfacets still refract some light): the lobe is then sampled as is.
-Bsdf::Side Bsdf::scattering_side(const LobeModel& model) {
-    return std::visit(
-        [](const auto& m) -> Side {
-            using M = std::decay_t<decltype(m)>;
-            if constexpr (std::is_same_v<M, DiffuseLobe> || std::is_same_v<M, OrenNayarLobe> ||
-                          std::is_same_v<M, BurleyLobe> || std::is_same_v<M, SheenLobe> ||
-                          std::is_same_v<M, PhongLobe> || std::is_same_v<M, WardLobe>) {
-                return Side::Above;
-            } else if constexpr (std::is_same_v<M, TranslucentLobe>) {
-                return Side::EitherNonGrazing;
-            } else if constexpr (std::is_same_v<M, MicrofacetLobe> || std::is_same_v<M, SpecularLobe>) {
-                return m.transmit ? Side::EitherNonGrazing : Side::Above;
-            } else {
-                return Side::Any;
-            }
-        },
-        model);
+template <class M>
+constexpr Bsdf::Traits Bsdf::traits_of(const M& m) {
+    constexpr bool delta = M::kDelta, pass = std::is_same_v<M, TransparentLobe>;
+    if constexpr (std::is_same_v<M, DiffuseLobe> || std::is_same_v<M, OrenNayarLobe> ||
+                  std::is_same_v<M, BurleyLobe> || std::is_same_v<M, SheenLobe> || std::is_same_v<M, PhongLobe> ||
+                  std::is_same_v<M, WardLobe>) {
+        return {delta, pass, Side::Above};
+    } else if constexpr (std::is_same_v<M, TranslucentLobe>) {
+        return {delta, pass, Side::EitherNonGrazing};
+    } else if constexpr (std::is_same_v<M, MicrofacetLobe> || std::is_same_v<M, SpecularLobe>) {
+        return {delta, pass, m.transmit ? Side::EitherNonGrazing : Side::Above};
+    } else {
+        return {delta, pass, Side::Any};
+    }
 }
 
 Rgb Bsdf::transmittance() const {

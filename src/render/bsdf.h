@@ -67,7 +67,13 @@ private:
         bool pass_through = false;
         Side side = Side::Any;
     };
-    static Side scattering_side(const LobeModel& model);
+    // What add() records of a model, from one visit: delta, pass-through, side.
+    struct Traits {
+        bool delta, pass_through;
+        Side side;
+    };
+    template <class M>
+    static constexpr Traits traits_of(const M& m);
     std::array<Entry, kMaxLobes> entries_;
     size_t count_ = 0;
     float total_select_ = 0, smooth_prob_ = 0;

@@ -1,11 +1,20 @@
 #include "render/environment.h"
 
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 
 #include "render/fast_angles.h"
 #include "render/sampling.h"
 
 namespace cl::render {
+namespace {
+
+// size_t to float through a signed conversion: one instruction instead of the unsigned
+// sequence, and the same value for counts below 2^63.
+inline float to_float(size_t k) { return float(int64_t(k)); }
+
+}  // namespace
 
 Environment Environment::constant(Rgb radiance) {
     Environment e;
@@ -51,6 +60,7 @@ Environment Environment::latlong(ImageRgb map, float scale) {
     e.rows_.resize(size_t(h - 1));
     build_alias_table(row_sums.data(), row_sums.size(), e.rows_.data());
     const size_t nx = size_t(w), ny = size_t(h - 1);
+    e.fnx_ = float(nx), e.fny_ = float(ny), e.fcells_ = float(nx * ny), e.half_texel_ = 0.5f / float(w);
     e.densities_.resize(nx * ny);
     for (size_t j = 0; j < ny; ++j)
         for (size_t i = 0; i < nx; ++i)
@@ -58,7 +68,8 @@ Environment Environment::latlong(ImageRgb map, float scale) {
     return e;
 }
 
-Rgb Environment::lookup(float u, float v) const {
+// Inline in its three callers: the texel weights stay in registers.
+[[gnu::always_inline]] inline Rgb Environment::lookup(float u, float v) const {
     const int w = width_, h = height_;
     float xc = u * w - 0.5f, yc = v * (h - 1);
     // floor by truncation (xc >= -0.5 and yc >= 0 here): exact, and without SSE4.1's
@@ -71,16 +82,31 @@ Rgb Environment::lookup(float u, float v) const {
     // u in [0, 1] puts i0 in [-1, w - 1]: the modulo only off that range.
     int i0w = i0 == -1 ? w - 1 : (i0 >= 0 && i0 < w ? i0 : ((i0 % w) + w) % w);
     const Cell& c = cells_[size_t(j0) * size_t(w) + size_t(i0w)];
-    auto texel = [&c](int k) { return Rgb(c.texel[k][0], c.texel[k][1], c.texel[k][2]); };
-    Rgb top = texel(0) * (1 - fx) + texel(1) * fx;
-    Rgb bottom = texel(2) * (1 - fx) + texel(3) * fx;
-    return vmax((top * (1 - fy) + bottom * fy) * scale_, 0.0f);
+    // The three channels in the lanes of one SSE register, each lane the scalar
+    // expression (t0 (1 - fx) + t1 fx) (1 - fy) + ... as before: the same bits. A texel
+    // is loaded with the next float of the cell (lane 3, unused; the last one reads the
+    // alias entry's first field, inside the cell).
+    using F4 = float __attribute__((vector_size(16)));
+    constexpr size_t kTexel = sizeof(c.texel[0]);
+    static_assert(offsetof(Cell, texel) + 3 * kTexel + sizeof(F4) <= sizeof(Cell));
+    const char* bytes = reinterpret_cast<const char*>(c.texel);
+    auto texel = [bytes](int k) {
+        F4 t;
+        std::memcpy(&t, bytes + size_t(k) * kTexel, sizeof t);
+        return t;
+    };
+    const F4 top = texel(0) * (1 - fx) + texel(1) * fx;
+    const F4 bottom = texel(2) * (1 - fx) + texel(3) * fx;
+    F4 r = (top * (1 - fy) + bottom * fy) * scale_;
+    r = r < 0.0f ? F4{} : r;  // vmax(r, 0): NaN stays NaN, as std::max(NaN, 0)
+    return {r[0], r[1], r[2]};
 }
 
-float Environment::density(float x, float y) const {
-    const size_t nx = size_t(width_), ny = size_t(height_ - 1);
-    size_t i = std::min(size_t(std::max(0.0f, x) * float(nx)), nx - 1);
-    size_t j = std::min(size_t(std::max(0.0f, y) * float(ny)), ny - 1);
+[[gnu::always_inline]] inline float Environment::density(float x, float y) const {
+    const size_t nx = size_t(width_);
+    // Clamped in float, so the conversion is one signed instruction (and NaN reads 0).
+    const size_t i = size_t(int(std::min(std::max(0.0f, x) * fnx_, fnx_ - 1.0f)));
+    const size_t j = size_t(int(std::min(std::max(0.0f, y) * fny_, fny_ - 1.0f)));
     return densities_[j * nx + i];
 }
 
@@ -88,7 +114,7 @@ Rgb Environment::eval(Vec3 d) const {
     if (kind_ == Kind::None) return Rgb(0.0f);
     if (kind_ == Kind::Constant) return constant_;
     float u = fast_atan2(d.x, -d.z) * (1.0f / kTwoPi);
-    u -= std::floor(u);
+    u -= floor_exact(u);
     float v = fast_acos(std::min(1.0f, std::max(-1.0f, d.y))) * kInvPi;
     return lookup(u, v);
 }
@@ -104,11 +130,11 @@ Rgb Environment::eval(Vec3 d, float* pdf) const {
     float ua = fast_atan2(d.x, -d.z) * (1.0f / kTwoPi);
     float cy = std::min(1.0f, std::max(-1.0f, d.y));
     float v = fast_acos(cy) * kInvPi;
-    float x = ua - 0.5f / float(width_);
-    x -= std::floor(x);
+    float x = ua - half_texel_;
+    x -= floor_exact(x);
     float st = safe_sqrt(1.0f - cy * cy);
     if (st > 1e-7f) *pdf = density(x, v) / (2.0f * kPi * kPi * st);
-    return lookup(ua - std::floor(ua), v);
+    return lookup(ua - floor_exact(ua), v);
 }
 
 Rgb Environment::sample(float u1, float u2, Vec3* d, float* pdf) const {
@@ -127,9 +153,9 @@ Rgb Environment::sample(float u1, float u2, Vec3* d, float* pdf) const {
     size_t j = sample_alias_table(rows_.data(), ny, u2, &prow, &ry);
     const Cell* row = &cells_[j * nx];
     size_t i = sample_alias(nx, u1, [row](size_t k) -> const AliasEntry& { return row[k].entry; }, &pcol, &rx);
-    float x = (float(i) + rx) / float(nx), y = (float(j) + ry) / float(ny);
-    float density = prow * pcol * float(nx * ny);
-    float u = x + 0.5f / float(width_);
+    float x = (to_float(i) + rx) / fnx_, y = (to_float(j) + ry) / fny_;
+    float density = prow * pcol * fcells_;
+    float u = x + half_texel_;
     // theta = pi y = 2 pi (y / 2), phi = 2 pi u (u <= 1 + 0.5 / W: sincos_turns's range).
     float st, ct, sp, cp;
     sincos_turns(0.5f * y, &st, &ct);
@@ -145,8 +171,8 @@ float Environment::pdf(Vec3 d) const {
     if (kind_ == Kind::None) return 0.0f;
     if (kind_ == Kind::Constant) return 0.25f * kInvPi;
     float u = fast_atan2(d.x, -d.z) * (1.0f / kTwoPi);
-    float x = u - 0.5f / float(width_);
-    x -= std::floor(x);
+    float x = u - half_texel_;
+    x -= floor_exact(x);
     float cy = std::min(1.0f, std::max(-1.0f, d.y));
     float y = fast_acos(cy) * kInvPi;
     float st = safe_sqrt(1.0f - cy * cy);

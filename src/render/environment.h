@@ -45,6 +45,9 @@ private:
     Rgb constant_;
     int width_ = 0, height_ = 0;  // of the map; cells are width x (height - 1)
     float scale_ = 1;
+    // float(width), float(height - 1), float(cells) and 0.5 / width: the same values
+    // the hot calls computed per call (conversions from size_t are a dozen instructions).
+    float fnx_ = 0, fny_ = 0, fcells_ = 0, half_texel_ = 0;
     std::vector<Cell> cells_;
     std::vector<AliasEntry> rows_;  // the marginal over the cell rows
     // density() of every cell, precomputed: an escaping path's MIS weight reads one

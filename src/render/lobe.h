@@ -144,8 +144,10 @@ struct FresnelParams {
     Rgb split(Vec3 wi, bool reflect, bool transmit, Rgb rt, Rgb tt) const;
 };
 
-// Inline: it runs two to three times per microfacet vertex, from several lobes' files.
-inline Rgb FresnelParams::eval(float c, float eta_rel) const {
+// Inline: it runs two to three times per microfacet vertex, from several lobes' files;
+// always, as GCC keeps it out of line for its size otherwise (a call, and its result
+// back through two registers).
+[[gnu::always_inline]] inline Rgb FresnelParams::eval(float c, float eta_rel) const {
     switch (mode) {
         case FresnelMode::One: return Rgb(1.0f);
         case FresnelMode::Dielectric: return Rgb(fresnel_dielectric(c, eta_rel));
@@ -200,45 +202,73 @@ using LobeModel = std::variant<DiffuseLobe, TranslucentLobe, OrenNayarLobe, Burl
                                PhongLobe, WardLobe, MicrofacetLobe, SpecularLobe, TransparentLobe,
                                ChiangHairLobe, CyclesHairLobe>;
 
+// Calls f with the model's alternative. std::visit on a variant of more than 11
+// alternatives (libstdc++ 12, "these go to eleven") calls through a table of function
+// pointers that nothing inlines through; this switch lets the compiler inline the
+// inline models (diffuse, the delta lobes' constants) at the call site, and call the
+// others directly.
+template <class F>
+[[gnu::always_inline]] inline decltype(auto) visit_model(const LobeModel& m, F&& f) {
+    static_assert(std::variant_size_v<LobeModel> == 12, "visit_model lists every alternative");
+#define CL_LOBE_MODEL_CASE(I) \
+    case I: return f(*std::get_if<I>(&m));
+    switch (m.index()) {
+        CL_LOBE_MODEL_CASE(0)
+        CL_LOBE_MODEL_CASE(1)
+        CL_LOBE_MODEL_CASE(2)
+        CL_LOBE_MODEL_CASE(3)
+        CL_LOBE_MODEL_CASE(4)
+        CL_LOBE_MODEL_CASE(5)
+        CL_LOBE_MODEL_CASE(6)
+        CL_LOBE_MODEL_CASE(7)
+        CL_LOBE_MODEL_CASE(8)
+        CL_LOBE_MODEL_CASE(9)
+        CL_LOBE_MODEL_CASE(10)
+        default: break;  // 11; the alternatives cannot throw, so never valueless
+    }
+#undef CL_LOBE_MODEL_CASE
+    return f(*std::get_if<11>(&m));
+}
+
 // A lobe placed in the world: model plus its shading frame. World-space operations.
 struct Lobe {
     Frame frame;
     LobeModel model;
 
     bool is_delta() const {
-        return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::kDelta; }, model);
+        return visit_model(model, [](const auto& m) { return std::decay_t<decltype(m)>::kDelta; });
     }
     Rgb eval(Vec3 wi, Vec3 wo) const {
         Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
-        return std::visit([&](const auto& m) { return m.eval(a, b); }, model);
+        return visit_model(model, [&](const auto& m) { return m.eval(a, b); });
     }
     float pdf(Vec3 wi, Vec3 wo) const {
         Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
-        return std::visit([&](const auto& m) { return m.pdf(a, b); }, model);
+        return visit_model(model, [&](const auto& m) { return m.pdf(a, b); });
     }
     // eval and pdf together; models with shared work define their own eval_pdf.
-    Rgb eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
+    // eval_pdf and sample are always inline: in Bsdf's loops the frame transforms and
+    // the model's call then take their operands from registers.
+    [[gnu::always_inline]] Rgb eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
         Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
-        return std::visit(
-            [&](const auto& m) -> Rgb {
-                if constexpr (requires { m.eval_pdf(a, b, pdf); }) {
-                    return m.eval_pdf(a, b, pdf);
-                } else {
-                    *pdf = m.pdf(a, b);
-                    return m.eval(a, b);
-                }
-            },
-            model);
+        return visit_model(model, [&](const auto& m) -> Rgb {
+            if constexpr (requires { m.eval_pdf(a, b, pdf); }) {
+                return m.eval_pdf(a, b, pdf);
+            } else {
+                *pdf = m.pdf(a, b);
+                return m.eval(a, b);
+            }
+        });
     }
-    bool sample(Vec3 wi, Vec3 u, LobeSample& s) const {
+    [[gnu::always_inline]] bool sample(Vec3 wi, Vec3 u, LobeSample& s) const {
         Vec3 a = frame.to_local(wi);
-        bool ok = std::visit([&](const auto& m) { return m.sample(a, u, s); }, model);
+        bool ok = visit_model(model, [&](const auto& m) { return m.sample(a, u, s); });
         if (ok) s.wo = normalize(frame.to_world(s.wo));
         return ok;
     }
     Rgb albedo(Vec3 wi) const {
         Vec3 a = frame.to_local(wi);
-        return std::visit([&](const auto& m) { return m.albedo(a); }, model);
+        return visit_model(model, [&](const auto& m) { return m.albedo(a); });
     }
 };
 

@@ -51,6 +51,13 @@ inline Vec3 vmax(Vec3 a, float s) { return {std::max(a.x, s), std::max(a.y, s), 
 inline Vec3 vmin(Vec3 a, float s) { return {std::min(a.x, s), std::min(a.y, s), std::min(a.z, s)}; }
 inline float clamp01(float x) { return std::min(1.0f, std::max(0.0f, x)); }
 inline float safe_sqrt(float x) { return std::sqrt(std::max(0.0f, x)); }
+// floor(x) for every float (the same value; -0 gives +0). Without SSE4.1's roundss,
+// std::floor is a call into libm; this is a conversion, a compare and a select.
+inline float floor_exact(float x) {
+    if (!(std::fabs(x) < 8388608.0f)) return x;  // 2^23: already an integer (or NaN, Inf)
+    const float t = float(int(x));
+    return t > x ? t - 1.0f : t;
+}
 inline Vec3 reflect(Vec3 w, Vec3 n) { return 2.0f * dot(w, n) * n - w; }  // w points away
 
 // Orthonormal frame around n (Duff et al. 2017, branchless and continuous except at z=-1).

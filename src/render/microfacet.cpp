@@ -76,22 +76,13 @@ Microfacet::Microfacet(MicrofacetKind k, float alpha_x, float alpha_y)
     inv_pi_axay_ = 1.0f / (kPi * ax * ay);
 }
 
-float Microfacet::D(Vec3 m) const {
-    if (m.z <= 0) return 0.0f;
+// As before the GGX rewrite, operation for operation: the exponential's tail is denormal
+// where the divisions' order matters.
+float Microfacet::D_beckmann(Vec3 m) const {
     float c2 = m.z * m.z;
-    float ex = m.x * m.x * inv_ax2_, ey = m.y * m.y * inv_ay2_;
-    float d;
-    if (kind == MicrofacetKind::GGX) {
-        float t = ex + ey + c2;
-        d = inv_pi_axay_ / (t * t);
-    } else {
-        // As before the GGX rewrite, operation for operation: the exponential's tail is
-        // denormal where the divisions' order matters.
-        ex = m.x * m.x / (ax * ax);
-        ey = m.y * m.y / (ay * ay);
-        d = std::exp(-(ex + ey) / c2) / (kPi * ax * ay * c2 * c2);
-    }
-    // Tiny alphas overflow the peak; the caller treats those as delta lobes.
+    float ex = m.x * m.x / (ax * ax);
+    float ey = m.y * m.y / (ay * ay);
+    float d = std::exp(-(ex + ey) / c2) / (kPi * ax * ay * c2 * c2);
     return std::isfinite(d) ? d : 0.0f;
 }
 
@@ -109,32 +100,8 @@ float Microfacet::lambda(Vec3 v) const {
     return (1.0f - 1.259f * a + 0.396f * a * a) / (3.535f * a + 2.181f * a * a);
 }
 
-float Microfacet::G1(Vec3 v, Vec3 m) const {
-    if (dot(v, m) * v.z <= 0) return 0.0f;
-    if (kind == MicrofacetKind::GGX) {
-        // 1/(1+Lambda) with Lambda = (sqrt(1 + (ax^2 vx^2 + ay^2 vy^2) / vz^2) - 1) / 2.
-        const float c = std::fabs(v.z);
-        return 2.0f * c / (c + std::sqrt(v.z * v.z + v.x * v.x * ax2_ + v.y * v.y * ay2_));
-    }
-    return 1.0f / (1.0f + lambda(v));
-}
-
-Vec3 Microfacet::sample_visible(Vec3 wi, float u1, float u2) const {
-    // Stretch to the unit-roughness configuration.
-    Vec3 v = normalize(Vec3(ax * wi.x, ay * wi.y, wi.z));
-    if (kind == MicrofacetKind::GGX) {
-        // Heitz 2018: sample the projected hemisphere of the stretched view.
-        float lensq = v.x * v.x + v.y * v.y;
-        Vec3 t1 = lensq > 0 ? Vec3(-v.y, v.x, 0) * (1.0f / std::sqrt(lensq)) : Vec3(1, 0, 0);
-        Vec3 t2 = cross(v, t1);
-        float r = std::sqrt(u1), sp, cp;
-        sincos_turns(u2, &sp, &cp);
-        float p1 = r * cp, p2 = r * sp;
-        float s = 0.5f * (1.0f + v.z);
-        p2 = (1.0f - s) * safe_sqrt(1.0f - p1 * p1) + s * p2;
-        Vec3 nh = t1 * p1 + t2 * p2 + v * safe_sqrt(1.0f - p1 * p1 - p2 * p2);
-        return normalize(Vec3(ax * nh.x, ay * nh.y, std::max(1e-7f, nh.z)));
-    }
+// Jakob's Beckmann slopes for the stretched view v, rotated to its azimuth and unstretched.
+Vec3 Microfacet::sample_visible_beckmann(Vec3 v, float u1, float u2) const {
     float sx, sy;
     beckmann_visible_slopes(v.z, u1, u2, &sx, &sy);
     // Rotate the slopes to the azimuth of v, then unstretch.

@@ -7,6 +7,7 @@
 // and no multiple-scattering energy compensation. This is what Mitsuba 3 uses, so the
 // rough-conductor and rough-glass references match (reference README 1.6 and note 5).
 #include "render/math.h"
+#include "render/sampling.h"
 
 namespace cl::render {
 
@@ -37,8 +38,52 @@ struct Microfacet {
     float pdf_visible(Vec3 wi, Vec3 m) const;
 
 private:
+    // Beckmann's parts, out of line; GGX's are inline below (the lobes' hot path).
+    float D_beckmann(Vec3 m) const;
+    Vec3 sample_visible_beckmann(Vec3 v, float u1, float u2) const;
     // Per-lobe constants of D and G1, so the hot calls multiply instead of divide.
     float ax2_ = 0.25f, ay2_ = 0.25f, inv_ax2_ = 4.0f, inv_ay2_ = 4.0f, inv_pi_axay_ = 4.0f * kInvPi;
 };
+
+// D, G1 and the visible-normal sampling run once or twice per microfacet vertex each,
+// from another file than this one's: inline, so the lobe's code keeps its values in
+// registers instead of passing them through the vector ABI (same operations, same bits).
+inline float Microfacet::D(Vec3 m) const {
+    if (m.z <= 0) return 0.0f;
+    if (kind != MicrofacetKind::GGX) return D_beckmann(m);
+    float c2 = m.z * m.z;
+    float ex = m.x * m.x * inv_ax2_, ey = m.y * m.y * inv_ay2_;
+    float t = ex + ey + c2;
+    float d = inv_pi_axay_ / (t * t);
+    // Tiny alphas overflow the peak; the caller treats those as delta lobes.
+    return std::isfinite(d) ? d : 0.0f;
+}
+
+inline float Microfacet::G1(Vec3 v, Vec3 m) const {
+    if (dot(v, m) * v.z <= 0) return 0.0f;
+    if (kind == MicrofacetKind::GGX) {
+        // 1/(1+Lambda) with Lambda = (sqrt(1 + (ax^2 vx^2 + ay^2 vy^2) / vz^2) - 1) / 2.
+        const float c = std::fabs(v.z);
+        return 2.0f * c / (c + std::sqrt(v.z * v.z + v.x * v.x * ax2_ + v.y * v.y * ay2_));
+    }
+    return 1.0f / (1.0f + lambda(v));
+}
+
+inline Vec3 Microfacet::sample_visible(Vec3 wi, float u1, float u2) const {
+    // Stretch to the unit-roughness configuration.
+    Vec3 v = normalize(Vec3(ax * wi.x, ay * wi.y, wi.z));
+    if (kind != MicrofacetKind::GGX) return sample_visible_beckmann(v, u1, u2);
+    // Heitz 2018: sample the projected hemisphere of the stretched view.
+    float lensq = v.x * v.x + v.y * v.y;
+    Vec3 t1 = lensq > 0 ? Vec3(-v.y, v.x, 0) * (1.0f / std::sqrt(lensq)) : Vec3(1, 0, 0);
+    Vec3 t2 = cross(v, t1);
+    float r = std::sqrt(u1), sp, cp;
+    sincos_turns(u2, &sp, &cp);
+    float p1 = r * cp, p2 = r * sp;
+    float s = 0.5f * (1.0f + v.z);
+    p2 = (1.0f - s) * safe_sqrt(1.0f - p1 * p1) + s * p2;
+    Vec3 nh = t1 * p1 + t2 * p2 + v * safe_sqrt(1.0f - p1 * p1 - p2 * p2);
+    return normalize(Vec3(ax * nh.x, ay * nh.y, std::max(1e-7f, nh.z)));
+}
 
 }  // namespace cl::render

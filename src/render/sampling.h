@@ -18,7 +18,7 @@ inline void sincos_quarter(float x, float* s, float* c) {
 // sin and cos of 2 pi t for t in [0, 1.25]: t is reduced to the nearest quarter turn
 // exactly (4t - q is exact in float), the rest is within pi/4.
 inline void sincos_turns(float t, float* s, float* c) {
-    float q = std::floor(4.0f * t + 0.5f);
+    float q = floor_exact(4.0f * t + 0.5f);
     float sx, cx;
     sincos_quarter((4.0f * t - q) * (kPi / 2), &sx, &cx);
     // Rotate by q quarter turns with selects, not a switch: q is random, a branch on it

@@ -8,7 +8,9 @@
 //
 // Issue 5's lobe costs (--lobes): CPU nanoseconds per eval_pdf, sample and albedo of
 // every lobe of tests/render/lobe_catalog.h (roughness 0.3, IOR 1.5; the hair lobes
-// included), median of 5 runs over the same random directions; and a unit sphere under
+// included), median of 5 runs over the same random directions; the same per Bsdf call
+// for five one-lobe BSDFs (add+prepare, sample, eval); the environment's eval, eval
+// with pdf and sample, constant and lat-long; and a unit sphere under
 // a white sky, 64 x 64 x 16 spp on 2 threads, for each hair closure against a diffuse
 // sphere in the same run (M samples per CPU-second x threads, and the ratio).
 //
@@ -23,6 +25,8 @@
 #include "../corpus/corpus_sweep.h"
 #include "../render/lobe_catalog.h"
 #include "../render/scene_util.h"
+#include "render/bsdf.h"
+#include "render/environment.h"
 #include "render/renderer.h"
 #include "render/rng.h"
 #include "render_anchors.h"
@@ -75,6 +79,91 @@ void lobe_costs() {
         });
         double a = median_ns(kRuns, kPairs, [&](int i) { sink += lobe.albedo(wi[i]).x; });
         std::printf("%-28s %10.1f %10.1f %10.1f\n", l.name.c_str(), e, s, a);
+    }
+    std::printf("(checksum %g)\n", sink);
+}
+
+// The Bsdf layer around one lobe, as the integrator drives it per vertex: add() and
+// prepare() (a plan's shade), sample(), and eval() (next-event estimation); CPU ns per
+// call, over the same directions as lobe_costs().
+void bsdf_costs() {
+    using namespace cl::render;
+    constexpr int kPairs = 20000, kRuns = 5;
+    std::vector<Vec3> wi(kPairs), wo(kPairs), u(kPairs);
+    Rng rng(7, 3);
+    auto dir = [&] { return normalize(Vec3(2 * rng.next() - 1, 2 * rng.next() - 1, 2 * rng.next() - 0.6f)); };
+    for (int i = 0; i < kPairs; ++i) wi[i] = dir(), wo[i] = dir(), u[i] = Vec3(rng.next(), rng.next(), rng.next());
+    std::printf("\nBsdf with one lobe: CPU ns per call, median of %d runs x %d directions, load %s\n", kRuns, kPairs,
+                load_average().c_str());
+    std::printf("%-28s %14s %10s %10s\n", "lobe", "add+prepare", "sample", "eval");
+    double sink = 0;
+    const Frame frame(normalize(Vec3(0.1f, 0.2f, 1.0f)));
+    for (const test::NamedLobe& l : test::lobe_catalog(0.3f, 1.5f)) {
+        if (l.name != "diffuse" && l.name != "ggx_conductor" && l.name != "ggx_dielectric" && l.name != "reflection" &&
+            l.name != "smooth_dielectric")
+            continue;
+        Bsdf b;
+        double a = median_ns(kRuns, kPairs, [&](int i) {
+            b.clear();
+            b.add(frame, l.model, Rgb(0.8f));
+            b.prepare(wi[i]);
+            sink += double(b.has_smooth());
+        });
+        b.clear();
+        b.add(frame, l.model, Rgb(0.8f));
+        b.prepare(Vec3(0, 0, 1));
+        double s = median_ns(kRuns, kPairs, [&](int i) {
+            BsdfSample bs;
+            if (b.sample(Vec3(0, 0, 1), u[i].z, u[i], bs)) sink += bs.weight.x;
+        });
+        double e = median_ns(kRuns, kPairs, [&](int i) {
+            float p;
+            sink += b.eval(Vec3(0, 0, 1), wo[i], &p).x + p;
+        });
+        std::printf("%-28s %14.1f %10.1f %10.1f\n", l.name.c_str(), a, s, e);
+    }
+    std::printf("(checksum %g)\n", sink);
+}
+
+// The environment's three calls, for a constant one and for a 1024 x 512 lat-long map
+// (a gradient sky with a sun of 4 x 4 texels): eval(d) (a camera ray that misses),
+// eval(d, pdf) (an escaping path, with MIS), sample() (next-event estimation).
+void environment_costs() {
+    using namespace cl::render;
+    constexpr int kDirs = 50000, kRuns = 5;
+    ImageRgb map(1024, 512);
+    for (int j = 0; j < map.height; ++j)
+        for (int i = 0; i < map.width; ++i) {
+            Rgb c(0.2f + 0.3f * float(j) / 512, 0.4f, 0.9f - 0.5f * float(j) / 512);
+            if (i >= 600 && i < 604 && j >= 100 && j < 104) c = Rgb(5e4f);
+            map.set(i, j, c);
+        }
+    const Environment envs[2] = {Environment::constant(Rgb(0.5f, 0.6f, 0.7f)), Environment::latlong(std::move(map), 1)};
+    const char* names[2] = {"constant", "latlong 1024x512"};
+    std::vector<Vec3> d(kDirs);
+    std::vector<float> u1(kDirs), u2(kDirs);
+    Rng rng(9, 1);
+    for (int i = 0; i < kDirs; ++i) {
+        d[i] = normalize(Vec3(2 * rng.next() - 1, 2 * rng.next() - 1, 2 * rng.next() - 1));
+        u1[i] = rng.next(), u2[i] = rng.next();
+    }
+    std::printf("\nenvironment: CPU ns per call, median of %d runs x %d directions, load %s\n", kRuns, kDirs,
+                load_average().c_str());
+    std::printf("%-28s %10s %12s %10s\n", "environment", "eval", "eval+pdf", "sample");
+    double sink = 0;
+    for (int k = 0; k < 2; ++k) {
+        const Environment& env = envs[k];
+        double e = median_ns(kRuns, kDirs, [&](int i) { sink += env.eval(d[i]).x; });
+        double ep = median_ns(kRuns, kDirs, [&](int i) {
+            float p;
+            sink += env.eval(d[i], &p).x + p;
+        });
+        double s = median_ns(kRuns, kDirs, [&](int i) {
+            Vec3 w;
+            float p;
+            sink += env.sample(u1[i], u2[i], &w, &p).x + p + w.x;
+        });
+        std::printf("%-28s %10.1f %12.1f %10.1f\n", names[k], e, ep, s);
     }
     std::printf("(checksum %g)\n", sink);
 }
@@ -186,6 +275,8 @@ int main(int argc, char** argv) {
     if (lobes) {
         if (corpus) std::printf("\n");
         lobe_costs();
+        bsdf_costs();
+        environment_costs();
         hair_renders();
     }
     return 0;

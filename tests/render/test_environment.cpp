@@ -4,11 +4,14 @@
 // estimate of the map's integral.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 
 #include "render/environment.h"
+#include "render/fast_angles.h"
 #include "render/image.h"
 
 using namespace cl::render;
@@ -102,4 +105,58 @@ TEST_CASE("environment sampling gives the cosine-weighted integral of a real sky
         for (int c = 0; c < 3; ++c) cs[c] += M_PI * Lc[c] / n;
     }
     for (int c = 0; c < 3; ++c) CHECK(is[c] == Approx(cs[c]).epsilon(0.003));
+}
+
+namespace {
+
+// The map's bilinear lookup as it was before the lanes of environment.cpp (session 8):
+// texel-centred columns wrapped, pole-aligned rows, channel by channel. The vector form
+// must give these floats bit for bit.
+Rgb lookup_reference(const ImageRgb& map, float scale, float u, float v) {
+    const int w = map.width, h = map.height;
+    float xc = u * w - 0.5f, yc = v * (h - 1);
+    int i0 = int(std::floor(xc));
+    float fx = xc - float(i0);
+    int j0 = std::min(int(yc), h - 2);
+    float fy = yc - float(j0);
+    int ia = ((i0 % w) + w) % w, ib = (ia + 1) % w;
+    Rgb top = map.at(ia, j0) * (1 - fx) + map.at(ib, j0) * fx;
+    Rgb bottom = map.at(ia, j0 + 1) * (1 - fx) + map.at(ib, j0 + 1) * fx;
+    return vmax((top * (1 - fy) + bottom * fy) * scale, 0.0f);
+}
+
+bool same_bits(Rgb a, Rgb b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+TEST_CASE("environment lookup equals the scalar bilinear form bit for bit", "[environment]") {
+    ImageRgb map(37, 19);  // odd sizes: no power-of-two shortcut hides an index error
+    std::mt19937 gen(9);
+    auto uni = [&] { return float(gen() >> 8) * 0x1p-24f; };
+    for (int j = 0; j < map.height; ++j)
+        for (int i = 0; i < map.width; ++i) map.set(i, j, Rgb(4 * uni(), uni(), uni() < 0.1f ? 0.0f : 100 * uni()));
+    const float scale = 1.7f;
+    const Environment env = Environment::latlong(map, scale);
+    int checked = 0;
+    for (int k = 0; k < 100000; ++k) {
+        Vec3 d = uniform_sphere(uni(), uni());
+        if (k < 8) d = Vec3(k & 1 ? 1.0f : -1.0f, k & 2 ? 1.0f : 0.0f, k & 4 ? 1.0f : -0.0f);  // seams, poles
+        d = normalize(d);
+        // eval's own mapping (README 1.4), through the same fast_atan2 / fast_acos.
+        float u = fast_atan2(d.x, -d.z) * (1.0f / kTwoPi);
+        u -= std::floor(u);
+        float v = fast_acos(std::min(1.0f, std::max(-1.0f, d.y))) * kInvPi;
+        const Rgb ref = lookup_reference(map, scale, u, v);
+        const Rgb got = env.eval(d);
+        INFO("d = " << d.x << " " << d.y << " " << d.z);
+        REQUIRE(same_bits(got, ref));
+        // The fused eval(d, pdf) is eval(d) and pdf(d), bit for bit.
+        float pdf;
+        const Rgb fused = env.eval(d, &pdf);
+        REQUIRE(same_bits(fused, ref));
+        const float alone = env.pdf(d);
+        REQUIRE(std::memcmp(&pdf, &alone, sizeof pdf) == 0);
+        ++checked;
+    }
+    CHECK(checked == 100000);
 }

@@ -387,3 +387,64 @@ TEST_CASE("bsdf: a single lobe is selected exactly where its albedo is positive"
     }
     CHECK(checked > 100);
 }
+
+namespace {
+
+// SpecularLobe::sample of a mirror (no transmission) before its shortcut: the general
+// selection with t = 0, pr = r / (r + t), weight = refl_tint F / pr.
+bool mirror_sample_reference(const SpecularLobe& l, Vec3 wi, float uz, LobeSample& s) {
+    float eta = l.fresnel.refraction_eta();
+    if (wi.z <= 0) return false;
+    float ct = wi.z;
+    Rgb F;
+    bool tir = false;
+    if (l.fresnel.mode == FresnelMode::Dielectric) {
+        F = Rgb(fresnel_dielectric(wi.z, eta, &ct));
+        tir = F.x >= 1.0f && eta != 1.0f;
+    } else {
+        F = l.fresnel.eval(wi.z, eta);
+        if (eta < 1.0f) tir = fresnel_dielectric(wi.z, eta, &ct) >= 1.0f && eta != 1.0f;
+    }
+    if (tir) F = Rgb(1.0f);
+    float r = l.reflect ? average(F * l.refl_tint) : 0.0f, t = 0.0f;
+    if (!(r + t > 0)) return false;
+    float pr = r / (r + t);
+    if (!(uz < pr)) return false;  // the transmission branch: an infinite weight, refused
+    s.wo = Vec3(-wi.x, -wi.y, wi.z);
+    s.weight = l.refl_tint * F * (1.0f / pr);
+    return is_finite(s.weight);
+}
+
+}  // namespace
+
+TEST_CASE("specular: the mirror shortcut gives the general selection's floats", "[lobes]") {
+    Rng rng(17, 9);
+    size_t compared = 0;
+    for (FresnelMode mode : {FresnelMode::One, FresnelMode::Dielectric, FresnelMode::Conductor, FresnelMode::Schlick})
+        for (float eta : {0.5f, 1.0f, 1.0001f, 1.5f, 50.0f})
+            for (Rgb tint : {Rgb(1.0f), Rgb(0.3f, 0.0f, 2.0f), Rgb(0.0f), Rgb(3e38f)}) {
+                SpecularLobe l;
+                l.fresnel.mode = mode;
+                l.fresnel.eta = eta;
+                l.fresnel.cond_eta = Rgb(0.143f, 0.374f, 1.442f);
+                l.fresnel.cond_k = Rgb(3.983f, 2.385f, 1.603f);
+                l.fresnel.f0 = Rgb(0.04f, 0.5f, 0.9f);
+                l.refl_tint = tint;
+                for (int k = 0; k < 200; ++k) {
+                    Vec3 wi = normalize(Vec3(2 * rng.next() - 1, 2 * rng.next() - 1, 2 * rng.next() - 1));
+                    if (k == 0) wi = Vec3(0, 0, 1);
+                    if (k == 1) wi = normalize(Vec3(1, 0, 1e-7f));
+                    const Vec3 u(rng.next(), rng.next(), rng.next());
+                    LobeSample a, b;
+                    const bool ok = l.sample(wi, u, a), ok_ref = mirror_sample_reference(l, wi, u.z, b);
+                    INFO("mode " << int(mode) << " eta " << eta << " tint " << tint.x << " wi.z " << wi.z);
+                    REQUIRE(ok == ok_ref);
+                    if (!ok) continue;
+                    REQUIRE(std::memcmp(&a.wo, &b.wo, sizeof a.wo) == 0);
+                    REQUIRE(std::memcmp(&a.weight, &b.weight, sizeof a.weight) == 0);
+                    REQUIRE((a.delta && a.pdf == 0 && a.eta == 1 && !a.pass_through));
+                    ++compared;
+                }
+            }
+    CHECK(compared > 3000);  // about half the viewers are below the mirror
+}

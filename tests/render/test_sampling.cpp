@@ -56,3 +56,31 @@ TEST_CASE("the cosine-hemisphere warp is the concentric mapping", "[sampling]") 
         }
     CHECK(worst < 5e-7);
 }
+
+// floor_exact replaces std::floor in the hot warps (sincos_turns, the environment's
+// mapping): it must be the same function for every float, or images would move.
+TEST_CASE("floor_exact is std::floor for every kind of float", "[sampling]") {
+    const float specials[] = {0.0f,     -0.0f,     0.5f,       -0.5f,       1.0f,          -1.0f,
+                              1.5f,     -1.5f,     0.99999994f, -0.99999994f, 1e-30f,      -1e-30f,
+                              8388607.5f, -8388607.5f, 8388608.0f, -8388609.0f, 16777217.0f, 2147483648.0f,
+                              -2147483904.0f, 1e30f, -1e30f, 3.4028235e38f, -3.4028235e38f};
+    for (float x : specials) {
+        INFO("x = " << x);
+        CHECK(floor_exact(x) == std::floor(x));
+    }
+    CHECK(floor_exact(INFINITY) == INFINITY);
+    CHECK(floor_exact(-INFINITY) == -INFINITY);
+    CHECK(std::isnan(floor_exact(NAN)));
+    // Every float in [-4, 4] with a step of 2^-12, and a spread of magnitudes.
+    int off = 0;
+    for (int i = -16384; i <= 16384; ++i) {
+        float x = float(i) * 0x1p-12f;
+        off += floor_exact(x) != std::floor(x);
+    }
+    for (float x = 1e-6f; x < 1e9f; x *= 1.0001f) {
+        off += floor_exact(x) != std::floor(x);
+        off += floor_exact(-x) != std::floor(-x);
+        off += floor_exact(x + 0.5f) != std::floor(x + 0.5f);
+    }
+    CHECK(off == 0);
+}
