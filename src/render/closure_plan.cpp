@@ -185,6 +185,8 @@ ClosurePlan::ClosurePlan(const Material& m, const eval::CompileOptions& opt) : i
     if (!p.roots.empty()) {
         p.program = std::make_unique<eval::Program>(eval::Program::compile(m, p.roots, opt));
         p.textures = PlanTextures::recognise(*p.program);
+        for (size_t r = 0; r < p.roots.size(); ++r)
+            if (p.program->root_channels(r) == 1) p.scalar_roots.push_back(uint32_t(r));
     }
     p.build_flat();
     p.build_fixed();
@@ -241,14 +243,12 @@ void run_program(const ClosurePlan::Impl& p, const ShadingPoint& sp, ShadeScratc
 }
 
 // Every root's value at sp in scratch.values (3 floats per root).
-void evaluate_roots(const ClosurePlan::Impl& p, const ShadingPoint& sp, ShadeScratch& scratch) {
+void evaluate_roots_at(const ClosurePlan::Impl& p, const ShadingPoint& sp, ShadeScratch& scratch) {
     if (!p.program) return;
     size_t nroots = p.roots.size();
     scratch.values.assign(3 * nroots, 0.0f);
     if (!p.textures || !p.textures->run(sp.u, sp.v, scratch.values.data())) run_program(p, sp, scratch);
-    // Scalars broadcast, so a float weight scales all three channels.
-    for (size_t r = 0; r < nroots; ++r)
-        if (p.program->root_channels(r) == 1) scratch.values[3 * r + 1] = scratch.values[3 * r + 2] = scratch.values[3 * r];
+    p.broadcast_scalar_roots(scratch.values.data());
 }
 
 }  // namespace
@@ -271,7 +271,7 @@ void evaluate_roots(const ClosurePlan::Impl& p, const ShadingPoint& sp, ShadeScr
     }
 }
 
-void ClosurePlan::shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsdf) const {
+void ClosurePlan::shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsdf, const float* roots) const {
     const Impl& p = *impl_;
     bsdf.clear();
     if (p.fixed) {
@@ -283,8 +283,11 @@ void ClosurePlan::shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsd
         bsdf.prepare(-sp.I);
         return;
     }
-    evaluate_roots(p, sp, scratch);
-    Impl::Ctx x{&sp, scratch.values.data(), -sp.I, &bsdf};
+    if (!roots) {
+        evaluate_roots_at(p, sp, scratch);
+        roots = scratch.values.data();
+    }
+    Impl::Ctx x{&sp, roots, -sp.I, &bsdf};
     if (p.use_flat)
         p.walk_flat(x);
     else
@@ -296,7 +299,7 @@ Medium ClosurePlan::medium(const ShadingPoint& sp, ShadeScratch& scratch) const 
     const Impl& p = *impl_;
     Medium medium;
     if (!p.volumes) return medium;
-    evaluate_roots(p, sp, scratch);
+    evaluate_roots_at(p, sp, scratch);
     Impl::Ctx x{&sp, scratch.values.data(), -sp.I, nullptr};
     p.walk_volume(p.root_node, Rgb(1.0f), x, medium, 0);
     return medium;

@@ -17,6 +17,7 @@
 // gathered by medium() (medium.h states the coefficients).
 // Closures the tracer does not model (holdout, debug, ...) contribute nothing and are
 // listed in notes().
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,6 +40,10 @@ struct ShadingPoint {
 struct ShadeScratch {
     eval::Evaluator evaluator;
     std::vector<float> values;  // 3 floats per root
+    // evaluate_roots over many points: the evaluator's inputs and outputs, one array
+    // per channel, and the points it runs at.
+    std::vector<float> lanes_uv, lanes_in, lanes_out;
+    std::vector<uint32_t> lanes_todo;
 };
 
 class ClosurePlan {
@@ -51,7 +56,15 @@ public:
     ClosurePlan& operator=(ClosurePlan&&) noexcept;
 
     // Fills `bsdf` with the weighted lobes and the emission at `sp`. wi = -sp.I.
-    void shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsdf) const;
+    // `roots`: what evaluate_roots gave at sp (the block renderer evaluates the roots of
+    // many hits in one batch), or null to evaluate them here; the same bsdf either way.
+    void shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsdf, const float* roots = nullptr) const;
+    // The values shade() reads at a point: root_floats() floats (3 per root; 0 when
+    // the plan needs no evaluator, varies() false).
+    size_t root_floats() const;
+    // The roots at n points in one run of the evaluator (or of the texture shortcut),
+    // point i's to out + i * root_floats(): bit for bit what shade() evaluates itself.
+    void evaluate_roots(const ShadingPoint* const* sps, size_t n, ShadeScratch& scratch, float* out) const;
     bool may_emit() const;        // the closure has an emission term
     bool may_scatter() const;     // the closure has a lobe
     bool may_pass() const;        // the closure has a transparent lobe (shadow rays may pass)

@@ -77,6 +77,11 @@ struct ClosurePlan::Impl {
     uint32_t node(TermId c);
 
     // ---- shading ----------------------------------------------------------------------
+    // Scalar roots broadcast, so that a float weight scales all three channels.
+    std::vector<uint32_t> scalar_roots;  // the roots with one channel, listed once at build
+    void broadcast_scalar_roots(float* values) const {
+        for (uint32_t r : scalar_roots) values[3 * r + 1] = values[3 * r + 2] = values[3 * r];
+    }
     struct Ctx {
         const ShadingPoint* sp;
         const float* values;

@@ -94,7 +94,7 @@ template <class Vertex>
 void sample_light(const World& world, PathState& p, const Vertex& v, Rng& rng, TraceContext& ctx) {
     const Environment& env = world.environment();
     const size_t n_emitters = world.emitter_count(), n_area = world.area_light_count();
-    const float select_prob = 1.0f / float(n_emitters);
+    const float select_prob = world.emitter_select_prob();
     float ue = rng.next();
     size_t e = std::min(size_t(ue * float(n_emitters)), n_emitters - 1);
     float u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
@@ -234,9 +234,16 @@ void start_path(PathState& p, Vec3 origin, Vec3 dir) {
 
 bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit, Rng& rng,
                   TraceContext& ctx) {
+    ShadingPoint sp;
+    if (hit.object != Hit::kMiss) sp = world.shading_point(hit, p.dir);
+    return advance_path(world, settings, p, hit, sp, nullptr, rng, ctx);
+}
+
+bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
+                  const ShadingPoint& sp, const float* roots, Rng& rng, TraceContext& ctx) {
     const Environment& env = world.environment();
     const size_t n_emitters = world.emitter_count();
-    const float select_prob = n_emitters ? 1.0f / float(n_emitters) : 0.0f;
+    const float select_prob = world.emitter_select_prob();
     const Vec3 dir = p.dir;
     ++ctx.rays;
     if (!p.media.empty()) [[unlikely]] {
@@ -257,12 +264,11 @@ bool advance_path(const World& world, const IntegratorSettings& settings, PathSt
         return false;
     }
     Bsdf& bsdf = ctx.bsdf;
-    ShadingPoint sp = world.shading_point(hit, dir);
     const ClosurePlan& plan = world.plan(hit.object);
     // has_media() first: scenes without media then read no per-object entry per hit.
     const bool boundary = world.has_media() && world.has_medium(hit.object);
     if (boundary && !plan.may_scatter() && !plan.may_emit()) return pass_boundary(p, hit, sp, dir);
-    plan.shade(sp, ctx.scratch, bsdf);
+    plan.shade(sp, ctx.scratch, bsdf, roots);
 
     // Emission towards the ray origin (one-sided, shading normal).
     if (!is_black(bsdf.emission) && dot(dir, sp.N) < 0) {

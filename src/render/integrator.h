@@ -23,6 +23,7 @@
 //    closures give no lobe is index-matched: rays pass it straight, as a transparent
 //    surface, with no vertex (Mitsuba's "null" BSDF).
 #include <cstdint>
+#include <vector>
 
 #include "render/bsdf.h"
 #include "render/closure_plan.h"
@@ -36,6 +37,7 @@ namespace cl::render {
 struct TraceContext {
     ShadeScratch scratch;
     Bsdf bsdf, light_bsdf, shadow_bsdf;
+    std::vector<float> lane_roots;  // the block renderer's root values of its lanes' hits
     uint64_t rays = 0;
     uint64_t lobe_evals = 0;  // lobes evaluated by Bsdf::eval and Bsdf::sample (each visits every lobe)
     uint64_t guarded = 0;  // NaN / Inf / negative sample values replaced by 0
@@ -82,6 +84,12 @@ void start_path(PathState& p, Vec3 origin, Vec3 dir);
 // resolve_shadow before the next advance_path or finish_path.
 bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit, Rng& rng,
                   TraceContext& ctx);
+// The same with the hit's shading point and root values computed beforehand (the block
+// renderer's stages compute those of many paths at once): sp is
+// world.shading_point(hit, p.dir) (unread for a miss), roots what the hit object's
+// plan.evaluate_roots gives at sp, or null to let shade() evaluate them.
+bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
+                  const ShadingPoint& sp, const float* roots, Rng& rng, TraceContext& ctx);
 inline void resolve_shadow(PathState& p, bool occluded) {
     if (!occluded) p.L += p.shadow_contribution;
     p.shadow_pending = false;

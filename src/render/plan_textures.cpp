@@ -1,6 +1,7 @@
 #include "render/plan_textures.h"
 
 #include <cfloat>
+#include <algorithm>
 #include <cmath>
 
 #include <OpenImageIO/texture.h>
@@ -95,62 +96,112 @@ std::optional<PlanTextures> PlanTextures::recognise(const eval::Program& program
     return pt;
 }
 
-bool PlanTextures::run(float u, float v, float* values) const {
-    // Far outside [0, 1] the texel index leaves int range: the evaluator handles those.
-    if (!(std::fabs(u) < 1e6f && std::fabs(v) < 1e6f)) return false;
-    float res[8][3];
-    const size_t nl = lookups_.size();
-    if (nl > 8) return false;
-    for (size_t l = 0; l < nl; ++l) {
-        const Lookup& lk = lookups_[l];
-        const int w = lk.planes.width, h = lk.planes.height;
-        // README 1.3 / OIIO st_to_texel: x = s W - 0.5, in float.
-        const float x = u * float(w) - 0.5f, y = v * float(h) - 0.5f;
-        // Beyond 2^23 texels the index leaves exact float (and soon int) range: the
-        // evaluator handles those. Below, floor by truncation is exact; without SSE4.1's
-        // roundss, std::floor is a libm call.
-        if (!(std::fabs(x) < 0x1p23f && std::fabs(y) < 0x1p23f)) return false;
-        int x0 = int(x), y0 = int(y);
-        x0 -= x < float(x0) ? 1 : 0;
-        y0 -= y < float(y0) ? 1 : 0;
-        const float fx = x - float(x0), fy = y - float(y0);
-        int ix[2] = {x0, x0 + 1}, iy[2] = {y0, y0 + 1};
-        // Texel weights; a black-wrapped texel outside the image weighs 0.
-        float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
-        bool in_x[2] = {true, true}, in_y[2] = {true, true};
-        auto wrap = [](int i, int n, WrapMode m, bool& inside) {
-            if (i >= 0 && i < n) return i;
-            if (m == WrapMode::Periodic) return ((i % n) + n) % n;
-            if (m == WrapMode::Clamp) return i < 0 ? 0 : n - 1;
-            inside = false;
-            return 0;
-        };
-        for (int k = 0; k < 2; ++k) {
-            ix[k] = wrap(ix[k], w, lk.swrap, in_x[k]);
-            iy[k] = wrap(iy[k], h, lk.twrap, in_y[k]);
-        }
-        for (int c = 0; c < lk.channels; ++c) {
-            if (lk.src[c] < 0) {
-                res[l][c] = lk.fill;
-                continue;
-            }
-            const float* plane = lk.planes.plane[lk.src[c]];
-            float t[2][2];
-            for (int a = 0; a < 2; ++a)
-                for (int b = 0; b < 2; ++b)
-                    t[a][b] = in_y[a] && in_x[b] ? plane[size_t(iy[a]) * size_t(w) + size_t(ix[b])] : 0.0f;
-            // OIIO's bilerp: (1 - fy) ((1 - fx) t00 + fx t01) + fy ((1 - fx) t10 + fx t11).
-            res[l][c] = wy[0] * (wx[0] * t[0][0] + wx[1] * t[0][1]) + wy[1] * (wx[0] * t[1][0] + wx[1] * t[1][1]);
-        }
+namespace {
+
+// The evaluator's contract for a stored value: NaN -> 0, +-Inf -> +-FLT_MAX.
+inline float scrub(float r) {
+    if (std::isnan(r)) return 0.0f;
+    if (std::isinf(r)) return r > 0 ? FLT_MAX : -FLT_MAX;
+    return r;
+}
+
+// Far outside [0, 1] the texel index leaves int range: the evaluator handles those.
+inline bool in_range(float u, float v) { return std::fabs(u) < 1e6f && std::fabs(v) < 1e6f; }
+
+}  // namespace
+
+// Inlined into both runs: the batched one keeps the lookup's fields in registers.
+[[gnu::always_inline]] inline bool PlanTextures::lookup(const Lookup& lk, float u, float v, float* res) {
+    const int w = lk.planes.width, h = lk.planes.height;
+    // README 1.3 / OIIO st_to_texel: x = s W - 0.5, in float.
+    const float x = u * float(w) - 0.5f, y = v * float(h) - 0.5f;
+    // Beyond 2^23 texels the index leaves exact float (and soon int) range: the
+    // evaluator handles those. Below, floor by truncation is exact; without SSE4.1's
+    // roundss, std::floor is a libm call.
+    if (!(std::fabs(x) < 0x1p23f && std::fabs(y) < 0x1p23f)) return false;
+    int x0 = int(x), y0 = int(y);
+    x0 -= x < float(x0) ? 1 : 0;
+    y0 -= y < float(y0) ? 1 : 0;
+    const float fx = x - float(x0), fy = y - float(y0);
+    int ix[2] = {x0, x0 + 1}, iy[2] = {y0, y0 + 1};
+    // Texel weights; a black-wrapped texel outside the image weighs 0.
+    float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
+    bool in_x[2] = {true, true}, in_y[2] = {true, true};
+    auto wrap = [](int i, int n, WrapMode m, bool& inside) {
+        if (i >= 0 && i < n) return i;
+        if (m == WrapMode::Periodic) return ((i % n) + n) % n;
+        if (m == WrapMode::Clamp) return i < 0 ? 0 : n - 1;
+        inside = false;
+        return 0;
+    };
+    for (int k = 0; k < 2; ++k) {
+        ix[k] = wrap(ix[k], w, lk.swrap, in_x[k]);
+        iy[k] = wrap(iy[k], h, lk.twrap, in_y[k]);
     }
-    for (const Store& s : stores_) {
-        float r = res[s.lookup][s.channel];
-        // The evaluator's contract: NaN -> 0, +-Inf -> +-FLT_MAX.
-        if (std::isnan(r)) r = 0.0f;
-        else if (std::isinf(r)) r = r > 0 ? FLT_MAX : -FLT_MAX;
-        values[s.out] = r;
+    // The four texels' offsets, shared by the channels; an outside texel reads as 0.
+    size_t offset[2][2];
+    bool inside[2][2], all_inside = true;
+    for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b) {
+            offset[a][b] = size_t(iy[a]) * size_t(w) + size_t(ix[b]);
+            inside[a][b] = in_y[a] && in_x[b];
+            all_inside = all_inside && inside[a][b];
+        }
+    for (int c = 0; c < lk.channels; ++c) {
+        if (lk.src[c] < 0) {
+            res[c] = lk.fill;
+            continue;
+        }
+        const float* plane = lk.planes.plane[lk.src[c]];
+        float t[2][2];
+        for (int a = 0; a < 2; ++a)
+            for (int b = 0; b < 2; ++b)
+                t[a][b] = all_inside || inside[a][b] ? plane[offset[a][b]] : 0.0f;
+        // OIIO's bilerp: (1 - fy) ((1 - fx) t00 + fx t01) + fy ((1 - fx) t10 + fx t11).
+        res[c] = wy[0] * (wx[0] * t[0][0] + wx[1] * t[0][1]) + wy[1] * (wx[0] * t[1][0] + wx[1] * t[1][1]);
     }
     return true;
+}
+
+bool PlanTextures::run(float u, float v, float* values) const {
+    float res[kMaxLookups][3];
+    const size_t nl = lookups_.size();
+    if (!in_range(u, v) || nl > kMaxLookups) return false;
+    for (size_t l = 0; l < nl; ++l)
+        if (!lookup(lookups_[l], u, v, res[l])) return false;
+    for (const Store& s : stores_) values[s.out] = scrub(res[s.lookup][s.channel]);
+    return true;
+}
+
+void PlanTextures::run(const float* u, const float* v, size_t n, float* out, size_t stride,
+                       std::vector<uint32_t>& declined) const {
+    const size_t nl = lookups_.size();
+    if (nl > kMaxLookups) {
+        for (size_t i = 0; i < n; ++i) declined.push_back(uint32_t(i));
+        return;
+    }
+    // Chunks of lanes, each lookup over all lanes of the chunk: the lookup's fields stay
+    // in registers across the lanes.
+    constexpr size_t kChunk = 64;
+    float res[kChunk][kMaxLookups][3];
+    bool taken[kChunk];
+    for (size_t i0 = 0; i0 < n; i0 += kChunk) {
+        const size_t m = std::min(kChunk, n - i0);
+        for (size_t k = 0; k < m; ++k) taken[k] = in_range(u[i0 + k], v[i0 + k]);
+        for (size_t l = 0; l < nl; ++l) {
+            const Lookup& lk = lookups_[l];
+            for (size_t k = 0; k < m; ++k)
+                if (taken[k]) taken[k] = lookup(lk, u[i0 + k], v[i0 + k], res[k][l]);
+        }
+        for (size_t k = 0; k < m; ++k) {
+            if (!taken[k]) {
+                declined.push_back(uint32_t(i0 + k));
+                continue;
+            }
+            float* values = out + (i0 + k) * stride;
+            for (const Store& s : stores_) values[s.out] = scrub(res[k][s.lookup][s.channel]);
+        }
+    }
 }
 
 }  // namespace cl::render

@@ -29,8 +29,13 @@ public:
     // non-finite values included). Returns false, touching nothing, when (u, v) is
     // not finite: the caller then runs the evaluator.
     bool run(float u, float v, float* values) const;
+    // The same at n points, point i's values to out + i * stride; the points it does
+    // not take are appended to `declined`, their values untouched.
+    void run(const float* u, const float* v, size_t n, float* out, size_t stride,
+             std::vector<uint32_t>& declined) const;
 
 private:
+    static constexpr size_t kMaxLookups = 8;  // more: the evaluator
     enum class WrapMode : uint8_t { Periodic, Clamp, Black };
     struct Lookup {
         eval::TextureCache::Planes planes;
@@ -44,6 +49,8 @@ private:
         uint32_t out;  // 3 * root + channel
         uint32_t lookup, channel;
     };
+    // One lookup's channels at (u, v) to res; false beyond exact texel range.
+    static bool lookup(const Lookup& lk, float u, float v, float* res);
     std::vector<Lookup> lookups_;
     std::vector<Store> stores_;
 };

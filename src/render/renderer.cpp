@@ -19,7 +19,13 @@ namespace {
 // A block of kBlock x kBlock pixels runs one path per pixel at a time, in lock step,
 // so that each step's rays go to Embree as full packets: the camera rays of the pixels
 // that start a sample as coherent packets, then the other rays, then the shadow rays.
-// Four packets' worth of pixels keep the packets full while paths end at different steps. A pixel starts its next sample when its path ends. Each pixel keeps its
+// Four packets' worth of pixels keep the packets full while paths end at different
+// steps. A pixel starts its next sample when its path ends. Each step runs as stages
+// over the block's lanes: the rays are traced, the hits become shading points, the
+// roots of the plans that vary are evaluated in one batch per object hit (one
+// evaluator run over those lanes), each path takes its hit (emission, light sample,
+// BSDF sample), the shadow rays are traced, and the paths that ended start their next
+// samples, whose camera rays are made over SIMD lanes. Each pixel keeps its
 // own RNG stream, drawn in the order of a pixel-by-pixel loop (jitter, then the path,
 // sample after sample), and sums its samples in order: the image does not depend on
 // how pixels are grouped or spread over threads.
@@ -43,11 +49,60 @@ struct Lane {
     bool camera = true;  // the path's next ray is a camera ray
 };
 
-void start_sample(const BlockJob& job, Lane& lane) {
-    float fx = float(lane.x) + lane.rng.next(), fy = float(lane.y) + lane.rng.next();
-    start_path(lane.path, job.camera.eye(), job.camera.direction(fx, fy));
-    lane.camera = true;
-    ++lane.samples;
+// The next sample of lanes[list[k]], k < n: each lane draws its jitter, then the camera
+// rays are made together (Camera::directions).
+void start_samples(const BlockJob& job, Lane* lanes, const int* list, int n) {
+    alignas(64) float fx[kLanes] = {}, fy[kLanes] = {};  // zeroed: GCC cannot see that directions() reads only [0, n)
+    Vec3 dirs[kLanes];
+    for (int k = 0; k < n; ++k) {
+        Lane& l = lanes[list[k]];
+        fx[k] = float(l.x) + l.rng.next();
+        fy[k] = float(l.y) + l.rng.next();
+    }
+    job.camera.directions(fx, fy, n, dirs);
+    for (int k = 0; k < n; ++k) {
+        Lane& l = lanes[list[k]];
+        start_path(l.path, job.camera.eye(), dirs[k]);
+        l.camera = true;
+        ++l.samples;
+    }
+}
+
+// The roots of every hit whose plan varies: the hits of one object are evaluated in
+// one batch (ClosurePlan::evaluate_roots), into ctx.lane_roots. Hit k (of hits and
+// sps) is lane hit_lanes[k]'s; roots[lane] is null where the plan needs none.
+void evaluate_lane_roots(const World& world, const int* hit_lanes, int n_hit, const Hit* hits, const ShadingPoint* sps,
+                         const float** roots, TraceContext& ctx) {
+    int order[kLanes], n_var = 0;
+    size_t total = 0;
+    for (int k = 0; k < n_hit; ++k) {
+        roots[hit_lanes[k]] = nullptr;
+        const size_t floats = world.plan(hits[k].object).root_floats();
+        if (floats == 0) continue;
+        total += floats;
+        // Insertion by object, stable: hits of one object stay in lane order.
+        int j = n_var++;
+        for (; j > 0 && hits[order[j - 1]].object > hits[k].object; --j) order[j] = order[j - 1];
+        order[j] = k;
+    }
+    if (n_var == 0) return;
+    if (ctx.lane_roots.size() < total) ctx.lane_roots.resize(total);
+    float* out = ctx.lane_roots.data();
+    const ShadingPoint* points[kLanes];
+    for (int begin = 0; begin < n_var;) {
+        const uint32_t object = hits[order[begin]].object;
+        int end = begin;
+        while (end < n_var && hits[order[end]].object == object) ++end;
+        const ClosurePlan& plan = world.plan(object);
+        const size_t stride = plan.root_floats();
+        for (int k = begin; k < end; ++k) {
+            points[k - begin] = &sps[order[k]];
+            roots[hit_lanes[order[k]]] = out + size_t(k - begin) * stride;
+        }
+        plan.evaluate_roots(points, size_t(end - begin), ctx.scratch, out);
+        out += size_t(end - begin) * stride;
+        begin = end;
+    }
 }
 
 void render_block(const BlockJob& job, int bx0, int by0, int bx1, int by1, TraceContext& ctx, ImageRgb& img) {
@@ -60,11 +115,9 @@ void render_block(const BlockJob& job, int bx0, int by0, int bx1, int by1, Trace
         l.x = bx0 + i % bw;
         l.y = by0 + i / bw;
         l.rng = Rng::for_pixel(job.seed, uint64_t(l.y) * uint64_t(job.width) + uint64_t(l.x));
-        if (job.spp > 0) {
-            start_sample(job, l);
-            active[n_active++] = i;
-        }
+        if (job.spp > 0) active[n_active++] = i;
     }
+    start_samples(job, lanes, active, n_active);
     // Compacted rays of one step; slot k belongs to lane index[k]. Two halves: the
     // camera rays and the others are sorted in one pass over the lanes.
     Vec3 origins[2 * kLanes], dirs[2 * kLanes];
@@ -72,6 +125,14 @@ void render_block(const BlockJob& job, int bx0, int by0, int bx1, int by1, Trace
     Hit found[2 * kLanes], hits[kLanes];
     bool blocked[kLanes];
     int index[2 * kLanes];
+    // The step's hits in lane order (misses left out), their shading points and root
+    // values; sp_of[i] and roots[i] are lane i's.
+    Hit hit_list[kLanes];
+    int hit_lanes[kLanes];
+    ShadingPoint sps[kLanes];
+    const ShadingPoint* sp_of[kLanes] = {};
+    const float* roots[kLanes] = {};
+    const ShadingPoint no_point;  // what a miss passes (unread)
     while (n_active > 0) {
         // One pass over the lanes sorts their rays, each group in lane order: camera
         // rays (one origin) to slots [0, n_camera), the others to the second half.
@@ -94,12 +155,27 @@ void render_block(const BlockJob& job, int bx0, int by0, int bx1, int by1, Trace
             world.intersect_packet(origins + k, dirs + k, std::min(kPacket, kLanes + n_other - k), found + k);
         for (int k = 0; k < n_camera; ++k) hits[index[k]] = found[k];
         for (int k = kLanes; k < kLanes + n_other; ++k) hits[index[k]] = found[k];
+        // The hits' shading points, then the roots of the varying plans, object by
+        // object in one batch each; then each path takes its hit.
+        // (Shading points over SIMD lanes were tried: gathering the triangle data into
+        // lane arrays cost more than the arithmetic it saves.)
+        int n_hit = 0;
+        for (int a = 0; a < n_active; ++a) {
+            const int i = active[a];
+            if (hits[i].object == Hit::kMiss) continue;
+            hit_list[n_hit] = hits[i];
+            sps[n_hit] = world.shading_point(hits[i], lanes[i].path.dir);
+            sp_of[i] = &sps[n_hit];
+            hit_lanes[n_hit++] = i;
+        }
+        evaluate_lane_roots(world, hit_lanes, n_hit, hit_list, sps, roots, ctx);
         int m = 0;
         bool alive[kLanes];
         for (int a = 0; a < n_active; ++a) {
             int i = active[a];
             Lane& l = lanes[i];
-            alive[i] = advance_path(world, job.settings, l.path, hits[i], l.rng, ctx);
+            const ShadingPoint& sp = hits[i].object == Hit::kMiss ? no_point : *sp_of[i];
+            alive[i] = advance_path(world, job.settings, l.path, hits[i], sp, roots[i], l.rng, ctx);
             if (!l.path.shadow_pending) continue;
             index[m] = i;
             origins[m] = l.path.shadow_origin;
@@ -109,7 +185,7 @@ void render_block(const BlockJob& job, int bx0, int by0, int bx1, int by1, Trace
         for (int k = 0; k < m; k += kPacket)
             world.occluded_packet(origins + k, dirs + k, tmax + k, std::min(kPacket, m - k), blocked + k);
         for (int k = 0; k < m; ++k) resolve_shadow(lanes[index[k]].path, blocked[k]);
-        int still = 0;
+        int still = 0, n_new = 0;
         for (int a = 0; a < n_active; ++a) {
             int i = active[a];
             Lane& l = lanes[i];
@@ -120,10 +196,11 @@ void render_block(const BlockJob& job, int bx0, int by0, int bx1, int by1, Trace
                 l.acc[1] += L.y;
                 l.acc[2] += L.z;
                 if (l.samples == job.spp) continue;
-                start_sample(job, l);
+                index[n_new++] = i;
             }
             active[still++] = i;
         }
+        start_samples(job, lanes, index, n_new);
         n_active = still;
     }
     for (int i = 0; i < n; ++i) {

@@ -95,6 +95,7 @@ World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene
         }
     }
     rtcCommitScene(rtc_);
+    if (const size_t n = emitter_count()) select_prob_ = 1.0f / float(n);
 }
 
 World::~World() {

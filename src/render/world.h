@@ -64,6 +64,7 @@ public:
     // The hit's shading point. u, v, dPdu and dPdv are filled only when the object's
     // plan reads them (ClosurePlan::reads_surface_params), else left zero.
     ShadingPoint shading_point(const Hit& hit, Vec3 ray_dir) const;
+
     const ClosurePlan& plan(uint32_t object) const { return *plans_[object]; }
     // Some object's closure is (partly) transparent: shadow rays must look at the hits.
     bool has_pass_through() const { return has_pass_through_; }
@@ -78,6 +79,9 @@ public:
     // Emitters: the environment (if present) and the area lights.
     size_t emitter_count() const { return area_lights_.size() + (scene_.environment.present() ? 1 : 0); }
     size_t area_light_count() const { return area_lights_.size(); }
+    // The probability of choosing one emitter (uniform choice; 0 without emitters),
+    // computed once rather than at every path vertex.
+    float emitter_select_prob() const { return select_prob_; }
     uint32_t area_light_object(size_t i) const { return area_lights_[i].object; }
     // The emission of area light i when it is the same at every point (a fixed plan,
     // ClosurePlan::fixed), else null: its light samples then need no shading.
@@ -110,6 +114,7 @@ private:
     std::vector<std::vector<std::array<Vec3, 2>>> uv_tangents_;  // dPdu, dPdv per triangle
     std::vector<std::unique_ptr<Medium>> media_;  // null: no medium inside
     std::vector<uint8_t> reads_params_;  // per object: its plan reads u, v, dPdu, dPdv
+    float select_prob_ = 0;
     bool has_pass_through_ = false, has_media_ = false;
     bool empty_ = true;  // no triangle: every ray misses, Embree is not asked
 };

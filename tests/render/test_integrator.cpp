@@ -5,11 +5,14 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "frontend/frontend.h"
+#include "render/camera.h"
 #include "render/closure_plan.h"
 #include "render/material_loader.h"
 #include "render/renderer.h"
+#include "render/rng.h"
 #include "scene_util.h"
 
 using namespace cl;
@@ -100,7 +103,11 @@ TEST_CASE("render: packets of pixel blocks give the ray-by-ray image bit for bit
     const std::string env = R"({"type": "constant", "radiance": [0.5, 0.7, 1]})";
     for (auto [expr, depth] : {std::pair<std::string, int>{R"(0.5 * conductor_bsdf(N, vector(0), 0.3, 0.3, color(0.2), color(3), \"ggx\") + color(0.3) * diffuse(N))", 64},
                                {R"(dielectric_bsdf(N, vector(0), color(1), color(1), 0.2, 0.2, 1.5, \"ggx\"))", 64},
-                               {"color(0.8) * diffuse(N)", 3}}) {
+                               {"color(0.8) * diffuse(N)", 3},
+                               // Plans that vary: their roots are evaluated for all the
+                               // lanes that hit the sphere in one batch.
+                               {R"((0.3 + 0.6 * color(noise(\"perlin\", P * 4))) * diffuse(N) + 0.25 * microfacet(\"ggx\", N, 0.2 + 0.3 * noise(P * 7), 1.5, 0))", 64},
+                               {"color(u, v, 0.5) * diffuse(N) + max(0, P[1]) * emission()", 64}}) {
         auto l = load(write_scene("packets.json", sphere_scene(expr, env, depth)));
         INFO(expr);
         REQUIRE(l->world);
@@ -191,6 +198,82 @@ TEST_CASE("closure plan: fixed plans shade as the general walk does, bit for bit
     ClosurePlan hair = f.plan("hair_chiang(N, color(0.25), 0.3, 0.3, 1, 0.035, 1.55)");
     CHECK_FALSE(hair.fixed());
     CHECK(hair.reads_surface_params());
+}
+
+TEST_CASE("camera: rays made over SIMD lanes are direction()'s, bit for bit", "[integrator]") {
+    CameraDesc desc;
+    desc.eye = Vec3(0.3f, 2, 6);
+    desc.look_at = Vec3(0, -0.5f, 0.1f);
+    desc.up = Vec3(0, 1, 0);
+    desc.fov_x_deg = 40;
+    const Camera camera(desc, 37, 23);
+    Rng rng(11, 2);
+    // 29 rays: whole SIMD groups and a remainder; film positions past the edges too.
+    float x[29], y[29];
+    for (int k = 0; k < 29; ++k) x[k] = 60 * rng.next() - 10, y[k] = 40 * rng.next() - 8;
+    Vec3 dirs[29];
+    camera.directions(x, y, 29, dirs);
+    for (int k = 0; k < 29; ++k) {
+        const Vec3 want = camera.direction(x[k], y[k]);
+        INFO("ray " << k);
+        CHECK(dirs[k].x == want.x);
+        CHECK(dirs[k].y == want.y);
+        CHECK(dirs[k].z == want.z);
+        CHECK(std::fabs(length(dirs[k]) - 1.0f) < 1e-6f);
+    }
+}
+
+TEST_CASE("closure plan: roots evaluated over many points shade as one point does, bit for bit", "[plan]") {
+    // The block renderer evaluates the roots of all lanes that hit one object in one
+    // batch (ClosurePlan::evaluate_roots); each lane must get shade()'s own lobes.
+    cl::test::PlanFixture f;
+    auto bits = [](Vec3 v) { return std::array<float, 3>{v.x, v.y, v.z}; };
+    const char* exprs[] = {
+        R"((0.3 + 0.6 * color(noise("perlin", P * 4))) * diffuse(N) + 0.25 * microfacet("ggx", N, 0.2 + 0.3 * noise(P * 7), 1.5, 0))",
+        "color(u, v, 0.5) * diffuse(N) + (P[0] * P[0] + 1e-3 / u) * emission()",
+        "v * diffuse(N) + 0.5 * u * emission()",  // float weights
+        "0.5 * layer(conductor_bsdf(N, dPdu, 0.1 + v, 0.2, color(0.2), color(3), \"ggx\"), color(I[2] * I[2]) * diffuse(N))",
+    };
+    Rng rng(5, 3);
+    for (const char* expr : exprs) {
+        INFO(expr);
+        ClosurePlan plan = f.plan(expr);
+        REQUIRE(plan.varies());
+        const size_t floats = plan.root_floats();
+        REQUIRE(floats > 0);
+        // 77 points (more than one SIMD width and batch chunk, not a multiple of either),
+        // u = 0 and non-finite values included.
+        std::vector<ShadingPoint> points(77);
+        for (size_t i = 0; i < points.size(); ++i) {
+            ShadingPoint& sp = points[i];
+            sp.P = Vec3(4 * rng.next() - 2, 4 * rng.next() - 2, 4 * rng.next() - 2);
+            sp.N = sp.Ng = normalize(Vec3(rng.next() - 0.5f, rng.next() - 0.5f, 1));
+            sp.I = normalize(Vec3(rng.next() - 0.5f, rng.next() - 0.5f, -1));
+            sp.dPdu = Vec3(1, rng.next(), 0);
+            sp.dPdv = Vec3(0, 1, rng.next());
+            sp.u = i == 3 ? 0.0f : rng.next();
+            sp.v = i == 5 ? 1e30f : rng.next();
+        }
+        std::vector<const ShadingPoint*> ptrs;
+        for (const ShadingPoint& sp : points) ptrs.push_back(&sp);
+        std::vector<float> roots(floats * points.size(), -1.0f);
+        plan.evaluate_roots(ptrs.data(), ptrs.size(), f.scratch, roots.data());
+        size_t lobes = 0;
+        for (size_t i = 0; i < points.size(); ++i) {
+            INFO("point " << i);
+            Bsdf alone, batched;
+            plan.shade(points[i], f.scratch, alone);
+            plan.shade(points[i], f.scratch, batched, roots.data() + i * floats);
+            REQUIRE(alone.size() == batched.size());
+            for (size_t k = 0; k < alone.size(); ++k) {
+                CHECK(bits(alone.weight(k)) == bits(batched.weight(k)));
+                CHECK(bits(alone.lobe(k).frame.s) == bits(batched.lobe(k).frame.s));
+            }
+            CHECK(bits(alone.emission) == bits(batched.emission));
+            lobes += alone.size();
+        }
+        CHECK(lobes >= points.size());
+    }
 }
 
 TEST_CASE("closure plan: every catalog BSDF the tracer models yields a lobe", "[plan]") {

@@ -4,6 +4,10 @@
 // and outside the [0, 1] UV square, for every wrap mode the shortcut takes.
 #include <catch2/catch.hpp>
 
+#include <array>
+#include <limits>
+#include <vector>
+
 #include <fmt/format.h>
 
 #include "render/rng.h"
@@ -24,6 +28,38 @@ std::string two_spheres(const std::string& fast, const std::string& reference) {
     {{"sphere": {{"center": [0, 0, 0], "radius": 1, "segments": 16, "rings": 8}}, "material": {{"expression": "{}"}}}}]
 }})",
                        CL_SHARED_DIR, fast, reference);
+}
+
+// The block renderer's batched roots (ClosurePlan::evaluate_roots over many points) of
+// the texel shortcut: bit for bit what shade() computes at each point alone, with the
+// points the shortcut declines (UVs beyond its range, NaN) taken by the evaluator.
+void check_batch_matches_points(const World& w, size_t tris, Rng& rng) {
+    const ClosurePlan& plan = w.plan(0);
+    std::vector<ShadingPoint> points;
+    for (int k = 0; k < 150; ++k) {
+        Hit h;
+        h.object = 0;
+        h.prim = uint32_t(std::min<size_t>(size_t(rng.next() * float(tris)), tris - 1));
+        h.b1 = 6.0f * rng.next() - 2.5f;
+        h.b2 = 6.0f * rng.next() - 2.5f;
+        points.push_back(w.shading_point(h, Vec3(0, 0, -1)));
+    }
+    points[7].u = 3e6f;
+    points[90].v = std::numeric_limits<float>::quiet_NaN();
+    std::vector<const ShadingPoint*> ptrs;
+    for (const ShadingPoint& sp : points) ptrs.push_back(&sp);
+    ShadeScratch scratch;
+    std::vector<float> roots(plan.root_floats() * points.size());
+    plan.evaluate_roots(ptrs.data(), ptrs.size(), scratch, roots.data());
+    auto bits = [](Vec3 v) { return std::array<float, 3>{v.x, v.y, v.z}; };
+    for (size_t i = 0; i < points.size(); ++i) {
+        INFO("point " << i);
+        Bsdf alone, batched;
+        plan.shade(points[i], scratch, alone);
+        plan.shade(points[i], scratch, batched, roots.data() + i * plan.root_floats());
+        REQUIRE(alone.size() == batched.size());
+        if (alone.size()) CHECK(bits(alone.weight(0)) == bits(batched.weight(0)));
+    }
 }
 
 }  // namespace
@@ -66,5 +102,6 @@ TEST_CASE("plan texel lookups equal the evaluator's OIIO lookups", "[plan][textu
             }
             CHECK(compared > 1000);
             CHECK(max_err < 2e-6);
+            check_batch_matches_points(w, tris, rng);
         }
 }
