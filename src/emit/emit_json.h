@@ -20,7 +20,7 @@ namespace cl {
 //     {"id": 0, "op": "global", "type": "normal", "value": "N", "kids": [], "loc": null},
 //     {"id": 1, "op": "const", "type": "float", "value": 0.5, "kids": [],
 //      "loc": {"file": "matte.osl", "line": 4, "col": 17}},
-//     {"id": 2, "op": "call", "type": "float", "fn": "__mul", "kids": [1, 4], "loc": ...},
+//     {"id": 2, "op": "call", "type": "float", "fn": "__mul", "kids": [1, 1], "loc": ...},
 //     {"id": 5, "op": "closure", "type": "closure color", "closure": "diffuse",
 //      "args": ["N", "label"], "kids": [0, 3], "loc": ...},
 //     {"id": 6, "op": "scale", ...}, {"op": "sum"}, {"op": "layer"}
@@ -32,8 +32,8 @@ namespace cl {
 // listed, so dead terms of the arena do not show. They are numbered 0..n-1 in the
 // order of a depth-first walk from those roots (in that order), each term after its
 // children, which it visits in argument order: the ids depend on the DAG alone, not
-// on the order in which a rewrite built the terms. (Until session 9 the ids followed
-// the arena order; the list was, and is, children before parents.)
+// on the order in which a rewrite built the terms. (Earlier builds numbered the ids by
+// arena order; the list was, and is, children before parents.)
 // "value": int and float constants are numbers (floats in their shortest round-trip
 // spelling), triples [x, y, z], strings strings, globals their name, params
 // {"param": "Kd", "index": 0}. "args" names a closure's children (params then keywords).

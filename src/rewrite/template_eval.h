@@ -39,6 +39,16 @@ inline Val canonical(Val v) {
     return v;
 }
 
+// Arguments a call may have and still fold here (more go to the generic fold).
+constexpr size_t kMaxFoldArgs = 8;
+
+// A folded value in the form Material::fold gives it: ints truncated, floats broadcast.
+inline FoldValue normalised(FoldValue v) {
+    if (v.type == Type::Int) v.v[0] = v.v[1] = v.v[2] = float(int(v.v[0]));
+    else if (v.type == Type::Float) v.v[1] = v.v[2] = v.v[0];
+    return v;
+}
+
 // Whether two values would be the same term: equal constants (hash-consing merges
 // them) or the identical term.
 bool same_value(const Val& a, const Val& b);
