@@ -229,17 +229,10 @@ void run_program(const ClosurePlan::Impl& p, const ShadingPoint& sp, ShadeScratc
         slots[k][2] = &vecs[k]->z;
     }
     // One output pointer triple per root; unused channels point at scratch too.
-    constexpr size_t kInline = 32;
-    float* inline_ptrs[kInline][3];
-    std::unique_ptr<float* [][3]> heap;
-    float* (*ptrs)[3] = inline_ptrs;
-    if (nroots > kInline) {
-        heap.reset(new float* [nroots][3]);
-        ptrs = heap.get();
-    }
+    ClosurePlan::Impl::RootOutputs ptrs(nroots);
     for (size_t r = 0; r < nroots; ++r)
         for (int c = 0; c < 3; ++c) ptrs[r][c] = &scratch.values[3 * r + size_t(c)];
-    scratch.evaluator.run(*p.program, in, std::span<float* const[3]>(ptrs, nroots));
+    scratch.evaluator.run(*p.program, in, ptrs.span());
 }
 
 // Every root's value at sp in scratch.values (3 floats per root).

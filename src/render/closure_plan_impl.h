@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -77,6 +78,26 @@ struct ClosurePlan::Impl {
     uint32_t node(TermId c);
 
     // ---- shading ----------------------------------------------------------------------
+    // The evaluator's output pointers, a triple per root: on the stack for the usual
+    // few roots, so that a shade or a batch allocates nothing.
+    class RootOutputs {
+    public:
+        explicit RootOutputs(size_t nroots) : n_(nroots) {
+            if (nroots > kInline) {
+                heap_.reset(new float* [nroots][3]);
+                ptrs_ = heap_.get();
+            }
+        }
+        float** operator[](size_t r) { return ptrs_[r]; }
+        std::span<float* const[3]> span() const { return {ptrs_, n_}; }
+
+    private:
+        static constexpr size_t kInline = 32;
+        size_t n_;
+        float* inline_[kInline][3];
+        std::unique_ptr<float* [][3]> heap_;
+        float* (*ptrs_)[3] = inline_;
+    };
     // Scalar roots broadcast, so that a float weight scales all three channels.
     std::vector<uint32_t> scalar_roots;  // the roots with one channel, listed once at build
     void broadcast_scalar_roots(float* values) const {

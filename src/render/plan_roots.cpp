@@ -5,7 +5,6 @@
 // shade() would evaluate for it alone: the evaluator computes each lane by the same
 // operations whatever the batch, and the texture shortcut is the same code.
 #include <algorithm>
-#include <memory>
 
 #include "render/closure_plan_impl.h"
 
@@ -57,10 +56,10 @@ void ClosurePlan::evaluate_roots(const ShadingPoint* const* sps, size_t n, Shade
         // One output array per root channel; a scalar root's channels 1 and 2 are
         // written by the broadcast below, as in shade().
         scratch.lanes_out.assign(stride * m, 0.0f);
-        std::unique_ptr<float* [][3]> ptrs(new float* [nroots][3]);
+        Impl::RootOutputs ptrs(nroots);
         for (size_t r = 0; r < nroots; ++r)
             for (size_t c = 0; c < 3; ++c) ptrs[r][c] = scratch.lanes_out.data() + (3 * r + c) * m;
-        scratch.evaluator.run(*p.program, in, std::span<float* const[3]>(ptrs.get(), nroots));
+        scratch.evaluator.run(*p.program, in, ptrs.span());
         for (size_t k = 0; k < m; ++k) {
             float* row = out + size_t(todo[k]) * stride;
             for (size_t j = 0; j < stride; ++j) row[j] = scratch.lanes_out[j * m + k];

@@ -64,7 +64,6 @@ public:
     // The hit's shading point. u, v, dPdu and dPdv are filled only when the object's
     // plan reads them (ClosurePlan::reads_surface_params), else left zero.
     ShadingPoint shading_point(const Hit& hit, Vec3 ray_dir) const;
-
     const ClosurePlan& plan(uint32_t object) const { return *plans_[object]; }
     // Some object's closure is (partly) transparent: shadow rays must look at the hits.
     bool has_pass_through() const { return has_pass_through_; }

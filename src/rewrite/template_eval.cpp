@@ -289,9 +289,8 @@ bool TemplateEval::exec(const TProgram& p, Val* fields) {
                 break;
             }
             case POp::AddClosures: {
-                // As compute(): the null closure adds nothing.
                 const TermId a = opnd(in.src[0]).id, b = opnd(in.src[1]).id;
-                r[in.dst] = closure_val(m_.is_null_closure(b) ? a : m_.is_null_closure(a) ? b : m_.add(a, b));
+                r[in.dst] = closure_val(add_closures(a, b));
                 break;
             }
             case POp::LayerClosures: r[in.dst] = closure_val(m_.layer(opnd(in.src[0]).id, opnd(in.src[1]).id)); break;
@@ -465,13 +464,8 @@ Val TemplateEval::compute(const TNode& t) {
         }
         case TOp::Scale: return scale(k);
         case TOp::Add: {
-            // The null closure adds nothing: Material::add would rebuild the other
-            // operand, which is canonical, from its parts and find every term again.
             TermId a = eval(k[0]);
-            TermId b = eval(k[1]);
-            if (m_.is_null_closure(b)) return of_term(a);
-            if (m_.is_null_closure(a)) return of_term(b);
-            return of_term(m_.add(a, b));
+            return of_term(add_closures(a, eval(k[1])));
         }
         case TOp::Layer: {
             TermId top = eval(k[0]);

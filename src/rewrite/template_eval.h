@@ -215,6 +215,13 @@ private:
         v.id = id;
         return v;
     }
+    // a + b, where the null closure adds nothing: Material::add would rebuild the other
+    // operand, which is canonical, from its parts and find every term again.
+    TermId add_closures(TermId a, TermId b) {
+        if (m_.is_null_closure(b)) return a;
+        if (m_.is_null_closure(a)) return b;
+        return m_.add(a, b);
+    }
     // A call that did not fold, on its arguments' terms.
     Val make_call(Fn fn, Type t, const TermId* ids, size_t n);
     template <size_t N>

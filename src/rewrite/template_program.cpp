@@ -303,11 +303,8 @@ private:
     // none changes no order.
     uint16_t emit_closure(uint32_t x, int depth) {
         const TNode t = rs_.tnodes[x];
-        if (avail_[x] || failed_) return reg_[x] == kNone ? 0 : reg_[x];
-        if (depth > kMaxDepth) {
-            failed_ = true;
-            return 0;
-        }
+        if (uint16_t known; settled(x, known)) return known;
+        if (too_deep(depth)) return 0;
         const uint32_t* k = rs_.tkids.data() + t.kids;
         PInstr in;
         in.type = t.type;
@@ -363,10 +360,7 @@ private:
             case TOp::Null: in.op = POp::NullClosure; break;
             default: return emit_root(x);  // e.g. a select of closures: the walk builds it
         }
-        in.dst = reg(x);
-        push(in);
-        mark(x);
-        return in.dst;
+        return finish(x, in);
     }
 
     // Whether the value of argument node x needs instructions that may build terms.
@@ -384,14 +378,11 @@ private:
 
     // A Term instruction for argument `a`; returns the register that holds it.
     uint32_t make_term(uint32_t a) {
-        if (nregs_ >= kMaxRegisters) {
-            failed_ = true;
-            return 0;
-        }
         PInstr in;
         in.op = POp::Term;
         in.a = int32_t(a);
-        in.dst = uint16_t(nregs_++);
+        in.dst = new_register();
+        if (failed_) return 0;
         push(in);
         return in.dst;
     }
@@ -401,23 +392,45 @@ private:
     uint16_t emit_root(uint32_t x) {
         const TNode& t = rs_.tnodes[x];
         if (t.op == TOp::Slot || (t.op == TOp::Const && numeric_const(rs_, t)) || pure(x, 0)) return emit(x, 0);
-        if (avail_[x] || failed_) return reg_[x] == kNone ? 0 : reg_[x];
+        if (uint16_t known; settled(x, known)) return known;
         PInstr in;
         in.op = POp::Walk;
         in.a = int32_t(x);
+        return finish(x, in);
+    }
+
+    // Whether node x needs no code here: computed already (`operand` is its register)
+    // or the program has failed (`operand` is 0).
+    bool settled(uint32_t x, uint16_t& operand) const {
+        if (!avail_[x] && !failed_) return false;
+        operand = reg_[x] == kNone ? 0 : reg_[x];
+        return true;
+    }
+    bool too_deep(int depth) {
+        if (depth > kMaxDepth) failed_ = true;
+        return depth > kMaxDepth;
+    }
+    // Emits `in` as node x's code, into x's register; returns the register.
+    uint16_t finish(uint32_t x, PInstr& in) {
         in.dst = reg(x);
         push(in);
         mark(x);
         return in.dst;
     }
+    // A fresh register, or a failure when they run out.
+    uint16_t new_register() {
+        if (nregs_ >= kMaxRegisters) {
+            failed_ = true;
+            return 0;
+        }
+        return uint16_t(nregs_++);
+    }
 
     uint16_t reg(uint32_t x) {
         if (reg_[x] == kNone) {
-            if (nregs_ >= kMaxRegisters) {
-                failed_ = true;
-                return 0;
-            }
-            reg_[x] = uint16_t(nregs_++);
+            const uint16_t r = new_register();
+            if (failed_) return 0;
+            reg_[x] = r;
             assigned_.push_back(x);
         }
         return reg_[x];
@@ -454,11 +467,8 @@ private:
         const TNode t = rs_.tnodes[x];
         if (t.op == TOp::Slot) return leaf(kOperandSlot, t.a);
         if (t.op == TOp::Const) return leaf(kOperandConst, t.a);  // pure: numeric
-        if (avail_[x] || failed_) return reg_[x] == kNone ? 0 : reg_[x];
-        if (depth > kMaxDepth) {
-            failed_ = true;
-            return 0;
-        }
+        if (uint16_t known; settled(x, known)) return known;
+        if (too_deep(depth)) return 0;
         const uint32_t* k = rs_.tkids.data() + t.kids;
         PInstr in;
         in.type = t.type;
@@ -521,10 +531,7 @@ private:
             }
             default: failed_ = true; return 0;
         }
-        in.dst = reg(x);
-        push(in);
-        mark(x);
-        return in.dst;
+        return finish(x, in);
     }
 
     RuleSet& rs_;
