@@ -59,6 +59,17 @@ cl_stage(cl_eval eval cl_algebra OpenImageIO::OpenImageIO OpenEXR::OpenEXR PkgCo
 # distance and normalize scalar; nothing reads errno, and no value changes. (GCC 12
 # ignores this option in #pragma GCC optimize.)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/eval/evaluator.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The same for the tracer's lobes, BSDF mixture and environment: every square root of
+# a sample (half vectors, G1, Fresnel, normalisations) otherwise tests for a negative
+# argument and branches to libm's sqrtf for errno; the values are the same. The lobes
+# also go without SLP vectorisation, which packs their scalar dot products and
+# half vectors into SSE lanes at the cost of more shuffles than it saves (-7 % of the
+# GGX lobe's instructions without it; the same operations per value, so the same bits).
+file(GLOB CL_RENDER_LOBE_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/render/lobes_*.cpp)
+set_source_files_properties(${CL_RENDER_LOBE_SRC} PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-tree-slp-vectorize")
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/bsdf.cpp ${CMAKE_SOURCE_DIR}/src/render/microfacet.cpp
+  ${CMAKE_SOURCE_DIR}/src/render/environment.cpp ${CMAKE_SOURCE_DIR}/src/render/distribution.cpp
+  PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 cl_stage(cl_bake bake cl_eval tinyobjloader::tinyobjloader)
 cl_stage(cl_metrics metrics)
 cl_stage(cl_pipeline pipeline cl_core nlohmann_json::nlohmann_json TBB::tbb xxhash)

@@ -25,9 +25,12 @@ struct AliasEntry {
 template <class At>
 size_t sample_alias(size_t n, float u, At&& at, float* prob, float* u_remapped) {
     // u n is exact in double (24-bit u, n < 2^29): its fraction is the second choice.
-    double x = (u > 0 ? double(u) : 0.0) * double(n);
-    size_t k = x < double(n) ? size_t(x) : n - 1;
-    float f = float(x - double(k));
+    // Signed conversions (n < 2^63): one instruction each, where size_t's take a
+    // branch and a fix-up; the same values.
+    const double dn = double(int64_t(n));
+    double x = (u > 0 ? double(u) : 0.0) * dn;
+    size_t k = x < dn ? size_t(int64_t(x)) : n - 1;
+    float f = float(x - double(int64_t(k)));
     f = f < 0x1.fffffep-1f ? f : 0x1.fffffep-1f;  // below 1 after rounding
     const AliasEntry& e = at(k);
     float r;

@@ -218,20 +218,6 @@ bool scatter_in_medium(const World& world, const IntegratorSettings& settings, P
 
 }  // namespace
 
-void start_path(PathState& p, Vec3 origin, Vec3 dir) {
-    // Field by field, not p = PathState{}: that zeroes and copies the whole state, the
-    // media stack's slots included, which was 5 % of a cheap sample's instructions. The
-    // shadow_* fields are written whenever shadow_pending is set, so they need no reset;
-    // a new field of PathState must be reset here.
-    p.origin = origin, p.dir = dir;
-    p.L = Rgb(0.0f), p.beta = Rgb(1.0f);
-    p.eta_path = 1, p.prev_pdf = 0, p.passed_t = 0;
-    p.depth = 0, p.passes = 0;
-    p.media.count = 0;
-    p.prev_delta = true;
-    p.shadow_pending = false;
-}
-
 bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit, Rng& rng,
                   TraceContext& ctx) {
     ShadingPoint sp;
@@ -326,13 +312,10 @@ bool advance_path(const World& world, const IntegratorSettings& settings, PathSt
     return true;
 }
 
-Rgb finish_path(PathState& p, TraceContext& ctx) {
-    Rgb L = p.L;
-    if (!is_finite(L) || L.x < 0 || L.y < 0 || L.z < 0) {
-        ++ctx.guarded;
-        for (int c = 0; c < 3; ++c)
-            if (!std::isfinite(L[c]) || L[c] < 0) L[c] = 0;
-    }
+Rgb guard_radiance(Rgb L, TraceContext& ctx) {
+    ++ctx.guarded;
+    for (int c = 0; c < 3; ++c)
+        if (!std::isfinite(L[c]) || L[c] < 0) L[c] = 0;
     return L;
 }
 

@@ -76,8 +76,20 @@ struct PathState {  // start_path resets it field by field: a new field goes the
     Rgb shadow_contribution;
 };
 
-// Starts a path along the ray (origin, dir).
-void start_path(PathState& p, Vec3 origin, Vec3 dir);
+// Starts a path along the ray (origin, dir). Inline: it runs once per sample.
+inline void start_path(PathState& p, Vec3 origin, Vec3 dir) {
+    // Field by field, not p = PathState{}: that zeroes and copies the whole state, the
+    // media stack's slots included, which was 5 % of a cheap sample's instructions. The
+    // shadow_* fields are written whenever shadow_pending is set, so they need no reset;
+    // a new field of PathState must be reset here.
+    p.origin = origin, p.dir = dir;
+    p.L = Rgb(0.0f), p.beta = Rgb(1.0f);
+    p.eta_path = 1, p.prev_pdf = 0, p.passed_t = 0;
+    p.depth = 0, p.passes = 0;
+    p.media.count = 0;
+    p.prev_delta = true;
+    p.shadow_pending = false;
+}
 // Takes what the path's ray found (hit.object == Hit::kMiss: nothing): emission, the
 // light sample and the BSDF sample at the hit. Returns false when the path has ended,
 // else (p.origin, p.dir) is its next ray. Either way p.shadow_pending may be set: call
@@ -94,8 +106,16 @@ inline void resolve_shadow(PathState& p, bool occluded) {
     if (!occluded) p.L += p.shadow_contribution;
     p.shadow_pending = false;
 }
+// L with its NaN, Inf and negative channels set to 0, counted in ctx.guarded.
+Rgb guard_radiance(Rgb L, TraceContext& ctx);
 // The path's radiance; NaN, Inf and negative channels become 0 (counted in ctx.guarded).
-Rgb finish_path(PathState& p, TraceContext& ctx);
+// Inline, the rare repair out of line: it runs once per sample.
+inline Rgb finish_path(const PathState& p, TraceContext& ctx) {
+    const Rgb L = p.L;
+    if (!is_finite(L) || L.x < 0 || L.y < 0 || L.z < 0) [[unlikely]]
+        return guard_radiance(L, ctx);
+    return L;
+}
 
 // Radiance arriving at `origin` from direction `dir` (one path sample, ray by ray).
 Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 origin, Vec3 dir, Rng& rng,

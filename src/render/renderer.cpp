@@ -19,7 +19,7 @@ namespace {
 // A block of kBlock x kBlock pixels runs one path per pixel at a time, in lock step,
 // so that each step's rays go to Embree as full packets: the camera rays of the pixels
 // that start a sample as coherent packets, then the other rays, then the shadow rays.
-// Four packets' worth of pixels keep the packets full while paths end at different
+// Eight packets' worth of pixels keep the packets full while paths end at different
 // steps. A pixel starts its next sample when its path ends. Each step runs as stages
 // over the block's lanes: the rays are traced, the hits become shading points, the
 // roots of the plans that vary are evaluated in one batch per object hit (one
@@ -47,6 +47,7 @@ struct Lane {
     int x = 0, y = 0, samples = 0;  // samples started
     double acc[3] = {0, 0, 0};
     bool camera = true;  // the path's next ray is a camera ray
+    bool done = false;   // all samples taken
 };
 
 // The next sample of lanes[list[k]], k < n: each lane draws its jitter, then the camera
@@ -69,18 +70,22 @@ void start_samples(const BlockJob& job, Lane* lanes, const int* list, int n) {
 }
 
 // The roots of every hit whose plan varies: the hits of one object are evaluated in
-// one batch (ClosurePlan::evaluate_roots), into ctx.lane_roots. Hit k (of hits and
-// sps) is lane hit_lanes[k]'s; roots[lane] is null where the plan needs none.
-void evaluate_lane_roots(const World& world, const int* hit_lanes, int n_hit, const Hit* hits, const ShadingPoint* sps,
+// one batch (ClosurePlan::evaluate_roots), into ctx.lane_roots. roots[k] is hit k's
+// (of hits and sps); null where the plan needs none.
+void evaluate_lane_roots(const World& world, int n_hit, const Hit* hits, const ShadingPoint* sps,
                          const float** roots, TraceContext& ctx) {
+    if (!world.has_varying_plan()) {  // no plan needs roots: skip the per-hit look-ups
+        std::fill(roots, roots + n_hit, nullptr);
+        return;
+    }
     int order[kLanes], n_var = 0;
     size_t total = 0;
     for (int k = 0; k < n_hit; ++k) {
-        roots[hit_lanes[k]] = nullptr;
+        roots[k] = nullptr;
         const size_t floats = world.plan(hits[k].object).root_floats();
         if (floats == 0) continue;
         total += floats;
-        // Insertion by object, stable: hits of one object stay in lane order.
+        // Insertion by object, stable: hits of one object stay in step order.
         int j = n_var++;
         for (; j > 0 && hits[order[j - 1]].object > hits[k].object; --j) order[j] = order[j - 1];
         order[j] = k;
@@ -97,7 +102,7 @@ void evaluate_lane_roots(const World& world, const int* hit_lanes, int n_hit, co
         const size_t stride = plan.root_floats();
         for (int k = begin; k < end; ++k) {
             points[k - begin] = &sps[order[k]];
-            roots[hit_lanes[order[k]]] = out + size_t(k - begin) * stride;
+            roots[order[k]] = out + size_t(k - begin) * stride;
         }
         plan.evaluate_roots(points, size_t(end - begin), ctx.scratch, out);
         out += size_t(end - begin) * stride;
@@ -118,33 +123,33 @@ void render_block(const BlockJob& job, int bx0, int by0, int bx1, int by1, Trace
         if (job.spp > 0) active[n_active++] = i;
     }
     start_samples(job, lanes, active, n_active);
-    // Compacted rays of one step; slot k belongs to lane index[k]. Two halves: the
-    // camera rays and the others are sorted in one pass over the lanes.
+    // The rays of one step, compacted into slots: the camera rays (one origin) in
+    // [0, n_camera), the others in [kLanes, kLanes + n_other); slot k is lane[k]'s and
+    // found[k] its hit. The stages after the trace run over the slots in that order
+    // (each path's result does not depend on the order), so the hits are not copied
+    // back into lane order.
     Vec3 origins[2 * kLanes], dirs[2 * kLanes];
     float tmax[kLanes];
-    Hit found[2 * kLanes], hits[kLanes];
+    Hit found[2 * kLanes];
     bool blocked[kLanes];
-    int index[2 * kLanes];
-    // The step's hits in lane order (misses left out), their shading points and root
-    // values; sp_of[i] and roots[i] are lane i's.
+    int lane[2 * kLanes], index[kLanes], ended[kLanes];
+    // The step's hits in slot order (misses left out), their shading points and root values.
     Hit hit_list[kLanes];
-    int hit_lanes[kLanes];
     ShadingPoint sps[kLanes];
-    const ShadingPoint* sp_of[kLanes] = {};
-    const float* roots[kLanes] = {};
+    const float* roots[kLanes];
     const ShadingPoint no_point;  // what a miss passes (unread)
     while (n_active > 0) {
-        // One pass over the lanes sorts their rays, each group in lane order: camera
-        // rays (one origin) to slots [0, n_camera), the others to the second half.
+        // One pass over the lanes sorts their rays, each group in lane order.
         int n_camera = 0, n_other = 0;
         for (int a = 0; a < n_active; ++a) {
             const int i = active[a];
-            const Lane& l = lanes[i];
+            Lane& l = lanes[i];
             if (l.camera) {
-                index[n_camera] = i;
+                l.camera = false;
+                lane[n_camera] = i;
                 dirs[n_camera++] = l.path.dir;
             } else {
-                index[kLanes + n_other] = i;
+                lane[kLanes + n_other] = i;
                 origins[kLanes + n_other] = l.path.origin;
                 dirs[kLanes + n_other++] = l.path.dir;
             }
@@ -153,55 +158,64 @@ void render_block(const BlockJob& job, int bx0, int by0, int bx1, int by1, Trace
             world.intersect_coherent(job.camera.eye(), dirs + k, std::min(kPacket, n_camera - k), found + k);
         for (int k = kLanes; k < kLanes + n_other; k += kPacket)
             world.intersect_packet(origins + k, dirs + k, std::min(kPacket, kLanes + n_other - k), found + k);
-        for (int k = 0; k < n_camera; ++k) hits[index[k]] = found[k];
-        for (int k = kLanes; k < kLanes + n_other; ++k) hits[index[k]] = found[k];
+        // Both slot ranges, in order, through f(slot).
+        auto for_each_slot = [&](auto&& f) {
+            for (int k = 0; k < n_camera; ++k) f(k);
+            for (int k = kLanes; k < kLanes + n_other; ++k) f(k);
+        };
         // The hits' shading points, then the roots of the varying plans, object by
         // object in one batch each; then each path takes its hit.
         // (Shading points over SIMD lanes were tried: gathering the triangle data into
         // lane arrays cost more than the arithmetic it saves.)
         int n_hit = 0;
-        for (int a = 0; a < n_active; ++a) {
-            const int i = active[a];
-            if (hits[i].object == Hit::kMiss) continue;
-            hit_list[n_hit] = hits[i];
-            sps[n_hit] = world.shading_point(hits[i], lanes[i].path.dir);
-            sp_of[i] = &sps[n_hit];
-            hit_lanes[n_hit++] = i;
-        }
-        evaluate_lane_roots(world, hit_lanes, n_hit, hit_list, sps, roots, ctx);
-        int m = 0;
-        bool alive[kLanes];
-        for (int a = 0; a < n_active; ++a) {
-            int i = active[a];
+        for_each_slot([&](int k) {
+            if (found[k].object == Hit::kMiss) return;
+            hit_list[n_hit] = found[k];
+            world.shading_point(found[k], dirs[k], sps[n_hit++]);
+        });
+        evaluate_lane_roots(world, n_hit, hit_list, sps, roots, ctx);
+        int m = 0, n_ended = 0, h = 0;
+        for_each_slot([&](int k) {
+            const int i = lane[k];
             Lane& l = lanes[i];
-            const ShadingPoint& sp = hits[i].object == Hit::kMiss ? no_point : *sp_of[i];
-            alive[i] = advance_path(world, job.settings, l.path, hits[i], sp, roots[i], l.rng, ctx);
-            if (!l.path.shadow_pending) continue;
+            const bool hit = found[k].object != Hit::kMiss;
+            const ShadingPoint& sp = hit ? sps[h] : no_point;
+            const float* r = hit ? roots[h] : nullptr;
+            h += hit;
+            if (!advance_path(world, job.settings, l.path, found[k], sp, r, l.rng, ctx)) ended[n_ended++] = i;
+            if (!l.path.shadow_pending) return;
             index[m] = i;
             origins[m] = l.path.shadow_origin;
             dirs[m] = l.path.shadow_dir;
             tmax[m++] = l.path.shadow_tmax;
-        }
+        });
         for (int k = 0; k < m; k += kPacket)
             world.occluded_packet(origins + k, dirs + k, tmax + k, std::min(kPacket, m - k), blocked + k);
         for (int k = 0; k < m; ++k) resolve_shadow(lanes[index[k]].path, blocked[k]);
-        int still = 0, n_new = 0;
-        for (int a = 0; a < n_active; ++a) {
-            int i = active[a];
+        // The paths that ended add their radiance and start their next samples; a lane
+        // with all its samples done leaves the active list.
+        int n_new = 0, n_done = 0;
+        for (int e = 0; e < n_ended; ++e) {
+            const int i = ended[e];
             Lane& l = lanes[i];
-            l.camera = false;
-            if (!alive[i]) {
-                Rgb L = finish_path(l.path, ctx);
-                l.acc[0] += L.x;
-                l.acc[1] += L.y;
-                l.acc[2] += L.z;
-                if (l.samples == job.spp) continue;
+            Rgb L = finish_path(l.path, ctx);
+            l.acc[0] += L.x;
+            l.acc[1] += L.y;
+            l.acc[2] += L.z;
+            if (l.samples == job.spp) {
+                l.done = true;
+                ++n_done;
+            } else {
                 index[n_new++] = i;
             }
-            active[still++] = i;
+        }
+        if (n_done > 0) {
+            int still = 0;
+            for (int a = 0; a < n_active; ++a)
+                if (!lanes[active[a]].done) active[still++] = active[a];
+            n_active = still;
         }
         start_samples(job, lanes, index, n_new);
-        n_active = still;
     }
     for (int i = 0; i < n; ++i) {
         const Lane& l = lanes[i];

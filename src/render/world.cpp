@@ -68,7 +68,7 @@ World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene
             throw MaterialError(obj, fmt::format("material of object '{}': {}", obj.name, e.what()));
         }
         has_pass_through_ = has_pass_through_ || plans_.back()->may_pass();
-        reads_params_.push_back(plans_.back()->reads_surface_params() ? 1 : 0);
+        has_varying_plan_ = has_varying_plan_ || plans_.back()->varies();
         media_.push_back(nullptr);
         if (plans_.back()->has_medium() && !m.positions.empty()) {
             ShadingPoint sp;
@@ -95,6 +95,12 @@ World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene
         }
     }
     rtcCommitScene(rtc_);
+    // After the loop: the per-object vectors no longer move.
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+        const TriangleMesh& m = scene.objects[i].mesh;
+        views_.push_back(ObjectView{m.indices.data(), m.positions.data(), m.normals.data(), face_normals_[i].data(),
+                                    m.uvs.data(), uv_tangents_[i].data(), plans_[i]->reads_surface_params()});
+    }
     if (const size_t n = emitter_count()) select_prob_ = 1.0f / float(n);
 }
 
@@ -151,28 +157,47 @@ namespace {
 
 // Packet lanes [0, n) hold the rays (origins[i] or the shared origin, dirs[i], tmax[i]
 // or no limit); the others are masked off.
-void fill_packet(RTCRay16& r, int* valid, const Vec3* origins, Vec3 origin, const Vec3* dirs, const float* tmax,
+void fill_packet(RTCRay8& r, int* valid, const Vec3* origins, Vec3 origin, const Vec3* dirs, const float* tmax,
                  int n) {
-    for (int i = 0; i < 16; ++i) {
-        int k = i < n ? i : 0;  // masked lanes repeat lane 0: finite, never traced
-        valid[i] = i < n ? -1 : 0;
-        Vec3 o = origins ? origins[k] : origin, d = dirs[k];
+    constexpr int kW = World::kPacketSize;
+    for (int i = 0; i < n; ++i) {
+        const Vec3 o = origins ? origins[i] : origin, d = dirs[i];
         r.org_x[i] = o.x;
         r.org_y[i] = o.y;
         r.org_z[i] = o.z;
         r.dir_x[i] = d.x;
         r.dir_y[i] = d.y;
         r.dir_z[i] = d.z;
-        r.tnear[i] = 0.0f;
-        r.tfar[i] = tmax ? tmax[k] : std::numeric_limits<float>::infinity();
-        r.time[i] = 0;
-        r.mask[i] = 0xFFFFFFFFu;
-        r.id[i] = unsigned(i);
-        r.flags[i] = 0;
+        r.tfar[i] = tmax ? tmax[i] : std::numeric_limits<float>::infinity();
     }
+    for (int i = n; i < kW; ++i) {  // masked lanes repeat lane 0: finite, never traced
+        r.org_x[i] = r.org_x[0], r.org_y[i] = r.org_y[0], r.org_z[i] = r.org_z[0];
+        r.dir_x[i] = r.dir_x[0], r.dir_y[i] = r.dir_y[0], r.dir_z[i] = r.dir_z[0];
+        r.tfar[i] = r.tfar[0];
+    }
+    // The fields that are the same in every lane, as loops the compiler vectorises.
+    for (int i = 0; i < kW; ++i) valid[i] = i < n ? -1 : 0;
+    for (int i = 0; i < kW; ++i) r.tnear[i] = 0.0f;
+    for (int i = 0; i < kW; ++i) r.time[i] = 0.0f;
+    for (int i = 0; i < kW; ++i) r.mask[i] = 0xFFFFFFFFu;
+    for (int i = 0; i < kW; ++i) r.id[i] = unsigned(i);
+    for (int i = 0; i < kW; ++i) r.flags[i] = 0;
 }
 
-void read_hits(const RTCRayHit16& rh, int n, Hit* hits) {
+// One packet of n rays without a distance limit, coherent or not, to hits[0, n).
+void intersect8(RTCScene scene, const Vec3* origins, Vec3 origin, const Vec3* dirs, int n, bool coherent,
+                Hit* hits) {
+    alignas(32) int valid[World::kPacketSize];
+    alignas(32) RTCRayHit8 rh;
+    fill_packet(rh.ray, valid, origins, origin, dirs, nullptr, n);
+    for (int i = 0; i < World::kPacketSize; ++i) {
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect8(valid, scene, &ctx, &rh);
     for (int i = 0; i < n; ++i) {
         hits[i].object = Hit::kMiss;
         if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
@@ -186,23 +211,14 @@ void read_hits(const RTCRayHit16& rh, int n, Hit* hits) {
 
 }  // namespace
 
-static_assert(World::kPacketSize == 16, "World's packets are RTCRayHit16");
+static_assert(World::kPacketSize == 8, "World's packets are RTCRayHit8");
 
 void World::intersect_coherent(Vec3 o, const Vec3* dirs, int n, Hit* hits) const {
-    for (int i = 0; i < n; ++i) hits[i].object = Hit::kMiss;
-    if (empty_ || n <= 0) return;
-    alignas(64) int valid[16];
-    alignas(64) RTCRayHit16 rh;
-    fill_packet(rh.ray, valid, nullptr, o, dirs, nullptr, n);
-    for (int i = 0; i < 16; ++i) {
-        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    if (empty_) {
+        for (int i = 0; i < n; ++i) hits[i].object = Hit::kMiss;
+        return;
     }
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    rtcIntersect16(valid, rtc_, &ctx, &rh);
-    read_hits(rh, n, hits);
+    if (n > 0) intersect8(rtc_, nullptr, o, dirs, n, true, hits);
 }
 
 // Below this many rays a packet costs more than single rays (the same hits either way).
@@ -217,17 +233,7 @@ void World::intersect_packet(const Vec3* origins, const Vec3* dirs, int n, Hit* 
         for (int i = 0; i < n; ++i) hits[i].object = Hit::kMiss;
         return;
     }
-    alignas(64) int valid[16];
-    alignas(64) RTCRayHit16 rh;
-    fill_packet(rh.ray, valid, origins, Vec3(), dirs, nullptr, n);
-    for (int i = 0; i < 16; ++i) {
-        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-    }
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    rtcIntersect16(valid, rtc_, &ctx, &rh);
-    read_hits(rh, n, hits);
+    intersect8(rtc_, origins, Vec3(), dirs, n, false, hits);
 }
 
 void World::occluded_packet(const Vec3* origins, const Vec3* dirs, const float* tmax, int n, bool* occluded) const {
@@ -235,12 +241,12 @@ void World::occluded_packet(const Vec3* origins, const Vec3* dirs, const float* 
         for (int i = 0; i < n; ++i) occluded[i] = this->occluded(origins[i], dirs[i], tmax[i]);
         return;
     }
-    alignas(64) int valid[16];
-    alignas(64) RTCRay16 r;
+    alignas(32) int valid[kPacketSize];
+    alignas(32) RTCRay8 r;
     fill_packet(r, valid, origins, Vec3(), dirs, tmax, n);
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    rtcOccluded16(valid, rtc_, &ctx, &r);
+    rtcOccluded8(valid, rtc_, &ctx, &r);
     for (int i = 0; i < n; ++i) occluded[i] = r.tfar[i] < 0;  // Embree sets tfar = -inf on a hit
 }
 
@@ -254,28 +260,31 @@ bool World::occluded(Vec3 o, Vec3 d, float tmax) const {
     return r.tfar < 0;  // Embree sets tfar = -inf on a hit
 }
 
-ShadingPoint World::shading_point(const Hit& hit, Vec3 ray_dir) const {
-    const TriangleMesh& m = scene_.objects[hit.object].mesh;
-    uint32_t i0 = m.indices[3 * hit.prim], i1 = m.indices[3 * hit.prim + 1], i2 = m.indices[3 * hit.prim + 2];
+void World::shading_point(const Hit& hit, Vec3 ray_dir, ShadingPoint& sp) const {
+    const ObjectView& m = views_[hit.object];
+    const uint32_t* tri = m.indices + 3 * size_t(hit.prim);
+    const uint32_t i0 = tri[0], i1 = tri[1], i2 = tri[2];
     float b0 = 1.0f - hit.b1 - hit.b2;
-    ShadingPoint sp;
     sp.P = m.positions[i0] * b0 + m.positions[i1] * hit.b1 + m.positions[i2] * hit.b2;
     sp.N = normalize(m.normals[i0] * b0 + m.normals[i1] * hit.b1 + m.normals[i2] * hit.b2);
-    sp.Ng = face_normals_[hit.object][hit.prim];
+    sp.Ng = m.face_normals[hit.prim];
     if (dot(sp.Ng, sp.N) < 0) sp.Ng = -sp.Ng;  // geometric normal on the shading side
     sp.I = ray_dir;
-    if (!reads_params_[hit.object]) return sp;
+    if (!m.reads_params) {
+        sp.dPdu = sp.dPdv = Vec3();
+        sp.u = sp.v = 0;
+        return;
+    }
     sp.u = m.uvs[2 * i0] * b0 + m.uvs[2 * i1] * hit.b1 + m.uvs[2 * i2] * hit.b2;
     sp.v = m.uvs[2 * i0 + 1] * b0 + m.uvs[2 * i1 + 1] * hit.b1 + m.uvs[2 * i2 + 1] * hit.b2;
-    const std::array<Vec3, 2>& tangents = uv_tangents_[hit.object][hit.prim];
+    const std::array<Vec3, 2>& tangents = m.tangents[hit.prim];
     sp.dPdu = tangents[0];
     sp.dPdv = tangents[1];
-    return sp;
 }
 
 void World::sample_area_light(size_t i, float u1, float u2, float u3, LightSample& s) const {
     const AreaLight& l = area_lights_[i];
-    const TriangleMesh& m = scene_.objects[l.object].mesh;
+    const ObjectView& m = views_[l.object];
     float p, u_rest;
     size_t t = sample_alias_table(l.triangles.data(), l.triangles.size(), u1, &p, &u_rest);
     // Uniform point on the triangle (square-root warp).
@@ -283,10 +292,10 @@ void World::sample_area_light(size_t i, float u1, float u2, float u3, LightSampl
     uint32_t i0 = m.indices[3 * t], i1 = m.indices[3 * t + 1], i2 = m.indices[3 * t + 2];
     s.P = m.positions[i0] * b0 + m.positions[i1] * b1 + m.positions[i2] * b2;
     s.N = normalize(m.normals[i0] * b0 + m.normals[i1] * b1 + m.normals[i2] * b2);
-    s.Ng = face_normals_[l.object][t];
+    s.Ng = m.face_normals[t];
     if (dot(s.Ng, s.N) < 0) s.Ng = -s.Ng;
     s.pdf_area = 1.0f / l.area;
-    if (!reads_params_[l.object]) return;  // the light's plan reads no u, v
+    if (!m.reads_params) return;  // the light's plan reads no u, v
     s.u = m.uvs[2 * i0] * b0 + m.uvs[2 * i1] * b1 + m.uvs[2 * i2] * b2;
     s.v = m.uvs[2 * i0 + 1] * b0 + m.uvs[2 * i1 + 1] * b1 + m.uvs[2 * i2 + 1] * b2;
 }

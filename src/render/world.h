@@ -48,8 +48,9 @@ public:
     World(const World&) = delete;
     World& operator=(const World&) = delete;
 
-    // The camera rays of one pixel block, traced together by intersect_coherent.
-    static constexpr int kPacketSize = 16;
+    // The rays traced together by one packet call: Embree's native packet width on
+    // AVX2 (its 16-wide calls split into two of these there).
+    static constexpr int kPacketSize = 8;
 
     bool intersect(Vec3 o, Vec3 d, float tmax, Hit& hit) const;
     // Traces n <= kPacketSize rays from one origin without a distance limit as one
@@ -63,8 +64,16 @@ public:
     bool occluded(Vec3 o, Vec3 d, float tmax) const;
     // The hit's shading point. u, v, dPdu and dPdv are filled only when the object's
     // plan reads them (ClosurePlan::reads_surface_params), else left zero.
-    ShadingPoint shading_point(const Hit& hit, Vec3 ray_dir) const;
+    ShadingPoint shading_point(const Hit& hit, Vec3 ray_dir) const {
+        ShadingPoint sp;
+        shading_point(hit, ray_dir, sp);
+        return sp;
+    }
+    // The same, written into sp (the block renderer's array, no copy).
+    void shading_point(const Hit& hit, Vec3 ray_dir, ShadingPoint& sp) const;
     const ClosurePlan& plan(uint32_t object) const { return *plans_[object]; }
+    // Some object's plan varies (ClosurePlan::varies): hits may need root values.
+    bool has_varying_plan() const { return has_varying_plan_; }
     // Some object's closure is (partly) transparent: shadow rays must look at the hits.
     bool has_pass_through() const { return has_pass_through_; }
     // Participating media: some object holds one (shadow rays then cross the media and
@@ -103,7 +112,17 @@ private:
         bool fixed;    // the plan is fixed: `emission` is its emission everywhere
         Rgb emission;
     };
+    // What shading_point reads of one object, as plain pointers in one entry: a hit
+    // then loads one entry instead of the mesh through the scene and two nested vectors.
+    struct ObjectView {
+        const uint32_t* indices;
+        const Vec3 *positions, *normals, *face_normals;
+        const float* uvs;
+        const std::array<Vec3, 2>* tangents;  // dPdu, dPdv per triangle
+        bool reads_params;                    // the plan reads u, v, dPdu, dPdv
+    };
     const Scene& scene_;
+    std::vector<ObjectView> views_;
     RTCDevice device_ = nullptr;
     RTCScene rtc_ = nullptr;
     std::vector<std::unique_ptr<ClosurePlan>> plans_;
@@ -112,9 +131,8 @@ private:
     std::vector<std::vector<Vec3>> face_normals_;
     std::vector<std::vector<std::array<Vec3, 2>>> uv_tangents_;  // dPdu, dPdv per triangle
     std::vector<std::unique_ptr<Medium>> media_;  // null: no medium inside
-    std::vector<uint8_t> reads_params_;  // per object: its plan reads u, v, dPdu, dPdv
     float select_prob_ = 0;
-    bool has_pass_through_ = false, has_media_ = false;
+    bool has_pass_through_ = false, has_media_ = false, has_varying_plan_ = false;
     bool empty_ = true;  // no triangle: every ray misses, Embree is not asked
 };
 

@@ -241,21 +241,19 @@ private:
                         c.count * sizeof(Val));
         }
         for (const Binding& b : binds) {
-            Val v;
+            // Straight into the slot, unless a repeated variable is compared with it.
+            Val repeated;
+            Val& v = b.equality ? repeated : slots_[b.slot];
             switch (b.kind) {
-                case Binding::Arg: v = ev_.of_term(m_.kid(node, b.index)); break;
-                case Binding::Weight: v = ev_.of_term(weight); break;
+                case Binding::Arg: ev_.load_term(m_.kid(node, b.index), v); break;
+                case Binding::Weight: ev_.load_term(weight, v); break;
                 default: {
                     const Operand& k = kids[swapped ? b.child ^ 1 : b.child];
                     v = s_.fields[k.fbeg + b.index];
                     break;
                 }
             }
-            if (b.equality) {
-                if (!same_value(slots_[b.slot], v)) return false;
-            } else {
-                slots_[b.slot] = v;
-            }
+            if (b.equality && !same_value(slots_[b.slot], v)) return false;
         }
         return true;
     }
@@ -319,10 +317,14 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
         // Sized once and filled in place: emplace_back re-reads both sizes per field.
         // The values are read before the realisation, whose slots they are.
         const size_t n = nf.fields.size();
+        // Member by member: assigning a braced FormField built it on the stack first.
         form.fields.resize(n);
+        FormField* f = form.fields.data();
         for (size_t i = 0; i < n; ++i) {
             const Val& v = pass.field(o, i);
-            form.fields[i] = {nf.fields[i].name, v.id, v.c};
+            f[i].name = nf.fields[i].name;
+            f[i].term = v.id;
+            f[i].value = v.c;
         }
         m.root = pass.realise(old_root);
         for (ShaderOutput& out : m.outputs)

@@ -118,6 +118,9 @@ enum class POp : uint8_t {
     AddClosures,    // dst = src[0] + src[1]
     LayerClosures,  // dst = layer(src[0], src[1])
     NullClosure,    // dst = the null closure
+    // After the last instruction of every program (not counted in TProgram::count): the
+    // evaluator's threaded dispatch stops on it instead of testing for the end per step.
+    End,
 };
 // dst is a register; src are operands (Branch: src[1] is an index into pselects).
 
@@ -143,7 +146,7 @@ struct PSelect {
 
 struct TProgram {
     uint32_t begin = 0;   // index into RuleSet::pcode
-    uint32_t count = 0;
+    uint32_t count = 0;   // instructions, then one End (none when count is 0)
     uint16_t result = 0;  // the operand of the root's value
 };
 

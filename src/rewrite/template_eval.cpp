@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <iterator>
 #include <new>
 #include <type_traits>
 
@@ -150,157 +151,211 @@ Val TemplateEval::run(const TProgram& p) {
     return file_[p.result];
 }
 
+// The instructions in POp order, for the dispatch table of exec (checked below).
+#define CL_POPS(X)                                                                                       \
+    X(Option) X(Global) X(Call) X(Add) X(Sub) X(Mul) X(Div) X(Min) X(Max) X(Pow) X(Neg) X(Sqrt) X(Clamp) \
+    X(Mix) X(Luminance) X(AddT) X(SubT) X(MulT) X(DivT) X(MinT) X(MaxT) X(PowT) X(NegT) X(SqrtT)       \
+    X(ClampT) X(MixT) X(Convert) X(Same) X(Branch) X(Jump) X(Move) X(Walk) X(StoreSlot) X(Guard)        \
+    X(StoreField) X(Term) X(Closure) X(ScaleBegin) X(ScaleEnd) X(AddClosures) X(LayerClosures)          \
+    X(NullClosure) X(End)
+
+namespace {
+
+constexpr POp kPOpOrder[] = {
+#define CL_POP_ENUM(o) POp::o,
+    CL_POPS(CL_POP_ENUM)
+#undef CL_POP_ENUM
+};
+
+constexpr bool in_enum_order() {
+    for (size_t i = 0; i < std::size(kPOpOrder); ++i)
+        if (uint8_t(kPOpOrder[i]) != i) return false;
+    return uint8_t(POp::End) + 1 == std::size(kPOpOrder);
+}
+static_assert(in_enum_order(), "CL_POPS must list every POp in the enum's order");
+
+}  // namespace
+
 bool TemplateEval::exec(const TProgram& p, Val* fields) {
-    const PInstr* code = rs_.pcode.data() + p.begin;
+    // Threaded dispatch: each instruction's code jumps straight to the next one's
+    // through the table, and the program's End returns, so a step costs no loop test
+    // and no range check (a switch costs both, and one shared, badly predicted jump).
+    static void* const kDispatch[] = {
+#define CL_POP_LABEL(o) &&op_##o,
+        CL_POPS(CL_POP_LABEL)
+#undef CL_POP_LABEL
+    };
+    const PInstr* const code = rs_.pcode.data() + p.begin;
     // Registers come first in the value file: a register's operand is its index.
     Val* const r = file_;
     Val* const slots = slots_;
     auto opnd = [r](uint16_t x) -> const Val& { return r[x]; };
-    // A pointer, not an index, to the next instruction: one add per step.
-    const PInstr* const end = code + p.count;
-    for (const PInstr* next = code; next != end;) {
-        const PInstr& in = *next++;
-        switch (in.op) {
-            case POp::Option: {
-                float f[3] = {float(option_values_[in.a]), 0, 0};
-                r[in.dst] = const_val(Type::Float, f);
-                break;
-            }
-            case POp::Global: {
-                TermId& g = globals_[in.a];
-                if (g == kNoTerm) g = m_.global(GlobalId(in.a));
-                r[in.dst] = of_term(g);
-                break;
-            }
-            case POp::Call: run_call(in); break;
+    // The instruction running; CL_DISPATCH goes on to the next one, CL_JUMP to
+    // instruction `to` of the program.
+    const PInstr* in = code;
+#define CL_GO() goto* kDispatch[uint8_t(in->op)]
+#define CL_DISPATCH() \
+    do {              \
+        ++in;         \
+        CL_GO();      \
+    } while (0)
+#define CL_JUMP(to)       \
+    do {                  \
+        in = code + (to); \
+        CL_GO();          \
+    } while (0)
+    CL_GO();
+
+op_Option: {
+    float f[3] = {float(option_values_[in->a]), 0, 0};
+    r[in->dst] = const_val(Type::Float, f);
+    CL_DISPATCH();
+}
+op_Global: {
+    TermId& g = globals_[in->a];
+    if (g == kNoTerm) g = m_.global(GlobalId(in->a));
+    r[in->dst] = of_term(g);
+    CL_DISPATCH();
+}
+op_Call:
+    run_call(*in);
+    CL_DISPATCH();
 // The kernel goes in as a lambda, not a function pointer: each fold then has its own
 // instantiation of fold_lanes, with the kernel inlined (one shared instantiation per
 // arity called the kernels indirectly, once per lane).
-#define CL_FOLD(OP, N, KERNEL)                                                                                   \
-    case POp::OP:                                                                                                \
-        if (!fold_lanes<N, false>(in, r, r[in.dst], [](auto... x) { return KERNEL(x...); })) run_call(in);      \
-        break;                                                                                                   \
-    case POp::OP##T:                                                                                             \
-        if (!fold_lanes<N, true>(in, r, r[in.dst], [](auto... x) { return KERNEL(x...); })) run_call(in);       \
-        break;
-            CL_FOLD(Add, 2, k::add)
-            CL_FOLD(Sub, 2, k::sub)
-            CL_FOLD(Mul, 2, k::mul)
-            CL_FOLD(Div, 2, k::div)
-            CL_FOLD(Min, 2, k::min_)
-            CL_FOLD(Max, 2, k::max_)
-            CL_FOLD(Pow, 2, k::pow_)
-            CL_FOLD(Neg, 1, k::neg)
-            CL_FOLD(Sqrt, 1, k::sqrt_)
-            CL_FOLD(Clamp, 3, k::clamp)
-            CL_FOLD(Mix, 3, k::mix)
+#define CL_FOLD(OP, N, KERNEL)                                                                    \
+    op_##OP:                                                                                      \
+    if (!fold_lanes<N, false>(*in, r, r[in->dst], [](auto... x) { return KERNEL(x...); })) run_call(*in); \
+    CL_DISPATCH();                                                                                \
+    op_##OP##T:                                                                                   \
+    if (!fold_lanes<N, true>(*in, r, r[in->dst], [](auto... x) { return KERNEL(x...); })) run_call(*in);  \
+    CL_DISPATCH();
+    CL_FOLD(Add, 2, k::add)
+    CL_FOLD(Sub, 2, k::sub)
+    CL_FOLD(Mul, 2, k::mul)
+    CL_FOLD(Div, 2, k::div)
+    CL_FOLD(Min, 2, k::min_)
+    CL_FOLD(Max, 2, k::max_)
+    CL_FOLD(Pow, 2, k::pow_)
+    CL_FOLD(Neg, 1, k::neg)
+    CL_FOLD(Sqrt, 1, k::sqrt_)
+    CL_FOLD(Clamp, 3, k::clamp)
+    CL_FOLD(Mix, 3, k::mix)
 #undef CL_FOLD
-            case POp::Luminance:
-                if (!fold_luminance(opnd(in.src[0]), r[in.dst])) run_call(in);
-                break;
-            case POp::Convert: {
-                const Val& x = opnd(in.src[0]);
-                if (x.is_const ? x.c.type == in.type : m_.term(x.id).type == in.type) {
-                    r[in.dst] = x;
-                    break;
-                }
-                if (x.is_const) {
-                    Val v;
-                    v.is_const = true;
-                    if (is_triple(in.type) && x.c.type != Type::String ? fold_to_triple(x.c, in.type, v.c)
-                                                                       : fold_convert(x.c, in.type, v.c)) {
-                        r[in.dst] = v;
-                        break;
-                    }
-                }
-                TermId id = operand_term(in.src[0]);
-                r[in.dst] = of_term(m_.convert(id, in.type));
-                break;
-            }
-            case POp::Same: {
-                float f[3] = {same_value(opnd(in.src[0]), opnd(in.src[1])) ? 1.0f : 0.0f, 0, 0};
-                r[in.dst] = const_val(Type::Int, f);
-                break;
-            }
-            case POp::Branch: {
-                const Val& c = opnd(in.src[0]);
-                if (!c.is_const) {
-                    // Where the walk would build the select (its condition's term, both
-                    // arms, the select), it does; the program goes on after it.
-                    const PSelect& sel = rs_.pselects[in.src[1]];
-                    walking_ = true;
-                    r[in.dst] = compute(rs_.tnodes[sel.node]);
-                    walking_ = false;
-                    next = code + sel.end;
-                    break;
-                }
-                if (!(c.c.v[0] != 0)) next = code + in.a;
-                break;
-            }
-            case POp::Jump: next = code + in.a; break;
-            case POp::Move: r[in.dst] = opnd(in.src[0]); break;
-            case POp::Walk:
-                // The registers are in use: the pure parts below are walked too.
-                walking_ = true;
-                r[in.dst] = val(uint32_t(in.a));
-                walking_ = false;
-                break;
-            // A slot's value is canonical already (bound from the arena, a field or a
-            // where-binding): only computed values need their zeros cleared.
-            case POp::StoreSlot: {
-                const Val& v = opnd(in.src[0]);
-                slots[in.a] = in.n ? v : canonical(v);
-                break;
-            }
-            case POp::Guard: {
-                const Val& v = opnd(in.src[0]);
-                if (in.a ? (v.is_const && v.c.v[0] == 0) : (!v.is_const || v.c.v[0] == 0)) return false;
-                break;
-            }
-            case POp::StoreField: {
-                const Val& v = opnd(in.src[0]);
-                fields[in.a] = in.n ? v : canonical(v);
-                break;
-            }
-            // The realisation's closures: the walk's compute(), on registers.
-            case POp::Term: r[in.dst] = closure_val(arg_term(uint32_t(in.a))); break;
-            case POp::Closure: {
-                TermId a[kMaxArgs];
-                const uint32_t* args = rs_.pargs.data() + (uint32_t(in.src[0]) | uint32_t(in.src[1]) << 16);
-                for (uint8_t i = 0; i < in.n; ++i) a[i] = arg_term(args[i]);
-                r[in.dst] = closure_val(m_.closure(uint32_t(in.a), std::span<const TermId>(a, in.n)));
-                break;
-            }
-            case POp::ScaleBegin: {
-                // As scale(): a weight of 0 drops the closure, 1 keeps it unscaled.
-                const Val& w = opnd(in.src[0]);
-                if (const_zero(w)) {
-                    r[in.dst] = closure_val(m_.null_closure());
-                    next = code + in.a;
-                    break;
-                }
-                r[in.dst] = closure_val(const_one(w) ? kNoTerm : operand_term(in.src[0]));
-                break;
-            }
-            case POp::ScaleEnd: {
-                Val& s = r[in.dst];
-                const TermId c = opnd(in.src[0]).id;
-                s = closure_val(s.id == kNoTerm ? c : m_.scale(s.id, c));
-                break;
-            }
-            case POp::AddClosures: {
-                const TermId a = opnd(in.src[0]).id, b = opnd(in.src[1]).id;
-                r[in.dst] = closure_val(add_closures(a, b));
-                break;
-            }
-            case POp::LayerClosures: r[in.dst] = closure_val(m_.layer(opnd(in.src[0]).id, opnd(in.src[1]).id)); break;
-            case POp::NullClosure: r[in.dst] = closure_val(m_.null_closure()); break;
-            // The program builder emits only the operations above: no range check.
-            default: __builtin_unreachable();
+op_Luminance:
+    if (!fold_luminance(opnd(in->src[0]), r[in->dst])) run_call(*in);
+    CL_DISPATCH();
+op_Convert: {
+    const Val& x = opnd(in->src[0]);
+    if (x.is_const ? x.c.type == in->type : m_.term(x.id).type == in->type) {
+        r[in->dst] = x;
+        CL_DISPATCH();
+    }
+    if (x.is_const) {
+        Val v;
+        v.is_const = true;
+        if (is_triple(in->type) && x.c.type != Type::String ? fold_to_triple(x.c, in->type, v.c)
+                                                            : fold_convert(x.c, in->type, v.c)) {
+            r[in->dst] = v;
+            CL_DISPATCH();
         }
     }
-    return true;
+    TermId id = operand_term(in->src[0]);
+    r[in->dst] = of_term(m_.convert(id, in->type));
+    CL_DISPATCH();
 }
+op_Same: {
+    float f[3] = {same_value(opnd(in->src[0]), opnd(in->src[1])) ? 1.0f : 0.0f, 0, 0};
+    r[in->dst] = const_val(Type::Int, f);
+    CL_DISPATCH();
+}
+op_Branch: {
+    const Val& c = opnd(in->src[0]);
+    if (!c.is_const) {
+        // Where the walk would build the select (its condition's term, both arms, the
+        // select), it does; the program goes on after it.
+        const PSelect& sel = rs_.pselects[in->src[1]];
+        walking_ = true;
+        r[in->dst] = compute(rs_.tnodes[sel.node]);
+        walking_ = false;
+        CL_JUMP(sel.end);
+    }
+    if (!(c.c.v[0] != 0)) CL_JUMP(in->a);
+    CL_DISPATCH();
+}
+op_Jump:
+    CL_JUMP(in->a);
+op_Move:
+    r[in->dst] = opnd(in->src[0]);
+    CL_DISPATCH();
+op_Walk:
+    // The registers are in use: the pure parts below are walked too.
+    walking_ = true;
+    r[in->dst] = val(uint32_t(in->a));
+    walking_ = false;
+    CL_DISPATCH();
+// A slot's value is canonical already (bound from the arena, a field or a
+// where-binding): only computed values need their zeros cleared.
+op_StoreSlot: {
+    const Val& v = opnd(in->src[0]);
+    slots[in->a] = in->n ? v : canonical(v);
+    CL_DISPATCH();
+}
+op_Guard: {
+    const Val& v = opnd(in->src[0]);
+    if (in->a ? (v.is_const && v.c.v[0] == 0) : (!v.is_const || v.c.v[0] == 0)) return false;
+    CL_DISPATCH();
+}
+op_StoreField: {
+    const Val& v = opnd(in->src[0]);
+    fields[in->a] = in->n ? v : canonical(v);
+    CL_DISPATCH();
+}
+// The realisation's closures: the walk's compute(), on registers.
+op_Term:
+    r[in->dst] = closure_val(arg_term(uint32_t(in->a)));
+    CL_DISPATCH();
+op_Closure: {
+    TermId a[kMaxArgs];
+    const uint32_t* args = rs_.pargs.data() + (uint32_t(in->src[0]) | uint32_t(in->src[1]) << 16);
+    for (uint8_t i = 0; i < in->n; ++i) a[i] = arg_term(args[i]);
+    r[in->dst] = closure_val(m_.closure(uint32_t(in->a), std::span<const TermId>(a, in->n)));
+    CL_DISPATCH();
+}
+op_ScaleBegin: {
+    // As scale(): a weight of 0 drops the closure, 1 keeps it unscaled.
+    const Val& w = opnd(in->src[0]);
+    if (const_zero(w)) {
+        r[in->dst] = closure_val(m_.null_closure());
+        CL_JUMP(in->a);
+    }
+    r[in->dst] = closure_val(const_one(w) ? kNoTerm : operand_term(in->src[0]));
+    CL_DISPATCH();
+}
+op_ScaleEnd: {
+    Val& s = r[in->dst];
+    const TermId c = opnd(in->src[0]).id;
+    s = closure_val(s.id == kNoTerm ? c : m_.scale(s.id, c));
+    CL_DISPATCH();
+}
+op_AddClosures: {
+    const TermId a = opnd(in->src[0]).id, b = opnd(in->src[1]).id;
+    r[in->dst] = closure_val(add_closures(a, b));
+    CL_DISPATCH();
+}
+op_LayerClosures:
+    r[in->dst] = closure_val(m_.layer(opnd(in->src[0]).id, opnd(in->src[1]).id));
+    CL_DISPATCH();
+op_NullClosure:
+    r[in->dst] = closure_val(m_.null_closure());
+    CL_DISPATCH();
+op_End:
+    return true;
+#undef CL_JUMP
+#undef CL_DISPATCH
+#undef CL_GO
+}
+#undef CL_POPS
 
 TermId TemplateEval::operand_term(uint16_t x) {
     // A register keeps its term, as the memo keeps a node's; slots and constants are
@@ -343,24 +398,6 @@ Val TemplateEval::make_call(Fn fn, Type t, const TermId* ids, size_t n) {
         if (ids[0] == ids[1] || both_const) return of_term(m_.const_int((ids[0] == ids[1]) == (fn == Fn::Eq)));
     }
     return of_term(m_.call(fn, t, std::span<const TermId>(ids, n)));
-}
-
-Val TemplateEval::of_term(TermId t) const {
-    Val r;
-    r.id = t;
-    const Term& x = m_.term(t);
-    if (x.op == Op::Const && (is_numeric(x.type))) {
-        // Material::const_value, inline: every closure argument a rule binds comes here.
-        r.is_const = true;
-        r.c.type = x.type;
-        if (x.type == Type::Int) {
-            r.c.v[0] = r.c.v[1] = r.c.v[2] = static_cast<float>(x.ival);
-        } else {
-            const bool triple = is_triple(x.type);
-            for (int i = 0; i < 3; ++i) r.c.v[i] = x.f[triple ? i : 0];
-        }
-    }
-    return r;
 }
 
 TermId TemplateEval::term(const Val& v) {

@@ -172,7 +172,29 @@ public:
     // The value as a term.
     TermId eval(uint32_t node) { return term_at(node, val(node)); }
     TermId term(const Val& v);
-    Val of_term(TermId t) const;
+    // The value of term t: the term, and its constant when it is a numeric one.
+    Val of_term(TermId t) const {
+        Val r;
+        load_term(t, r);
+        return r;
+    }
+    // of_term into r in place, inline: the rewriter binds every closure argument with it,
+    // and a call returning the value went through a temporary on the stack.
+    void load_term(TermId t, Val& r) const {
+        const Term& x = m_.term(t);
+        r = Val{};
+        r.id = t;
+        if (x.op != Op::Const || !is_numeric(x.type)) return;
+        // Material::const_value, inline.
+        r.is_const = true;
+        r.c.type = x.type;
+        if (x.type == Type::Int) {
+            r.c.v[0] = r.c.v[1] = r.c.v[2] = static_cast<float>(x.ival);
+        } else {
+            const bool triple = is_triple(x.type);
+            for (int i = 0; i < 3; ++i) r.c.v[i] = x.f[triple ? i : 0];
+        }
+    }
     // Runs a rule's program (RuleSet::rule_programs) on the slots: its where-bindings
     // go to the slots, its fields to `fields`; false if a guard fails.
     bool run_rule(const TProgram& p, Val* fields) { return exec(p, fields); }

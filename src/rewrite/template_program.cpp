@@ -172,7 +172,7 @@ private:
         auto flat_arg = [&](uint32_t a) { return a & kPArgConst ? a : flat(uint16_t(a)); };
         for (PInstr& in : rs_.pcode) {
             switch (in.op) {
-                case POp::Option: case POp::Global: case POp::Jump: case POp::Walk: break;
+                case POp::Option: case POp::Global: case POp::Jump: case POp::Walk: case POp::End: break;
                 case POp::Branch: in.src[0] = flat(in.src[0]); break;  // src[1]: a select
                 case POp::StoreSlot: case POp::StoreField:
                     in.n = (in.src[0] >> kOperandIndexBits) == kOperandSlot;
@@ -222,7 +222,7 @@ private:
             return;
         }
         rs_.tprogram[root] = int32_t(rs_.programs.size());
-        rs_.programs.push_back({begin_, uint32_t(rs_.pcode.size()) - begin_, result});
+        rs_.programs.push_back(seal(result));
         if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
     }
 
@@ -269,7 +269,7 @@ private:
         }
         if (any_const) r.const_fields = std::move(const_fields);
         if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
-        return {begin_, here(), 0};
+        return seal(0);
     }
 
     // A normal form's realisation as one program: the closures of its template and
@@ -292,7 +292,7 @@ private:
             return {};
         }
         if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
-        return {begin_, here(), result};
+        return seal(result);
     }
 
     // Emits the code building closure node x; returns its operand. The walk builds an
@@ -447,6 +447,17 @@ private:
         }
     }
     uint32_t here() const { return uint32_t(rs_.pcode.size()) - begin_; }
+    // The program built since begin_, closed by its End (rule_set.h), which is outside
+    // the count and the kMaxCode limit: a jump to the end lands on it.
+    TProgram seal(uint16_t result) {
+        const TProgram p{begin_, here(), result};
+        if (p.count) {
+            PInstr end;
+            end.op = POp::End;
+            rs_.pcode.push_back(end);
+        }
+        return p;
+    }
     void push(const PInstr& in) {
         if (rs_.pcode.size() - begin_ >= kMaxCode) failed_ = true;
         else rs_.pcode.push_back(in);
