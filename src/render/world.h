@@ -48,8 +48,9 @@ public:
     World(const World&) = delete;
     World& operator=(const World&) = delete;
 
-    // The rays traced together by one packet call: Embree's native packet width on
-    // AVX2 (its 16-wide calls split into two of these there).
+    // The rays traced together by one packet call. 8, not 16: on AVX2 Embree splits a
+    // 16-wide call into two 8-wide ones, and on this AVX-512 machine 16-wide packets
+    // were no faster natively (single-thread A/B of both widths, issue 5 note).
     static constexpr int kPacketSize = 8;
 
     bool intersect(Vec3 o, Vec3 d, float tmax, Hit& hit) const;

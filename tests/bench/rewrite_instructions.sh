@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# rewrite_instructions.sh BENCH_REWRITE [TARGET...]
+# Warm instructions per rewrite_in_place call, by callgrind: the figure to compare two
+# builds of the rewriter by, since this machine's wall clock swings by +-30 % (issue 3).
+# For each target (default: all three) it runs bench_rewrite twice on the target's fixed
+# manifest of the materials around the median (manifests/mid_TARGET.txt), differing only
+# in --reps, collecting only inside rewrite_in_place. Each repetition calls
+# rewrite_in_place twice per material (the hot loop and the copy+rewrite loop), so
+#   per rewrite = (Ir(R2) - Ir(R1)) / (2 * (R2 - R1) * materials).
+# Needs valgrind. Prints one line per target.
+set -euo pipefail
+BIN=${1:?usage: rewrite_instructions.sh BENCH_REWRITE [TARGET...]}
+shift
+TARGETS=("$@")
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(diffuse glossy_diffuse metallic_roughness)
+HERE=$(cd "$(dirname "$0")" && pwd)
+R1=3 R2=13
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+for T in "${TARGETS[@]}"; do
+  MAN=$HERE/manifests/mid_$T.txt
+  [ -f "$MAN" ] || { echo "rewrite_instructions.sh: no manifest $MAN" >&2; exit 2; }
+  N=$(grep -cv '^#' "$MAN")
+  for R in $R1 $R2; do
+    valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.$R" --toggle-collect='*rewrite_in_place*' \
+      "$BIN" --no-full --reps $R --target "$T" "$MAN" > /dev/null 2> "$tmp/err.$R"
+  done
+  I1=$(awk '/^summary:/{print $2; exit}' "$tmp/cg.$R1")
+  I2=$(awk '/^summary:/{print $2; exit}' "$tmp/cg.$R2")
+  awk -v t="$T" -v n="$N" -v a="$I1" -v b="$I2" -v r1=$R1 -v r2=$R2 \
+    'BEGIN { printf "%-20s %d materials  %.1f instructions per rewrite\n", t, n, (b - a) / (2 * (r2 - r1) * n) }'
+done
