@@ -11,6 +11,8 @@
 set -euo pipefail
 BIN=${1:?usage: rewrite_instructions.sh BENCH_REWRITE [TARGET...]}
 shift
+[ -x "$BIN" ] || { echo "rewrite_instructions.sh: $BIN is not an executable bench_rewrite" >&2; exit 2; }
+command -v valgrind > /dev/null || { echo "rewrite_instructions.sh: needs valgrind (apt-get install valgrind)" >&2; exit 2; }
 TARGETS=("$@")
 [ ${#TARGETS[@]} -gt 0 ] || TARGETS=(diffuse glossy_diffuse metallic_roughness)
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -23,7 +25,8 @@ for T in "${TARGETS[@]}"; do
   N=$(grep -cv '^#' "$MAN")
   for R in $R1 $R2; do
     valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.$R" --toggle-collect='*rewrite_in_place*' \
-      "$BIN" --no-full --reps $R --target "$T" "$MAN" > /dev/null 2> "$tmp/err.$R"
+      "$BIN" --no-full --reps $R --target "$T" "$MAN" > /dev/null 2> "$tmp/err.$R" ||
+      { echo "rewrite_instructions.sh: bench_rewrite failed under callgrind:" >&2; tail -5 "$tmp/err.$R" >&2; exit 2; }
   done
   I1=$(awk '/^summary:/{print $2; exit}' "$tmp/cg.$R1")
   I2=$(awk '/^summary:/{print $2; exit}' "$tmp/cg.$R2")
