@@ -70,6 +70,10 @@ set_source_files_properties(${CL_RENDER_LOBE_SRC} PROPERTIES COMPILE_OPTIONS "-f
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/bsdf.cpp ${CMAKE_SOURCE_DIR}/src/render/microfacet.cpp
   ${CMAKE_SOURCE_DIR}/src/render/environment.cpp ${CMAKE_SOURCE_DIR}/src/render/distribution.cpp
   PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The same for the integrator and the plan's shading, where a lone diffuse lobe's
+# eval and sample (bsdf.h), the shading frame and the light sample are inline.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/integrator.cpp ${CMAKE_SOURCE_DIR}/src/render/closure_plan.cpp
+  PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 cl_stage(cl_bake bake cl_eval tinyobjloader::tinyobjloader)
 cl_stage(cl_metrics metrics)
 cl_stage(cl_pipeline pipeline cl_core nlohmann_json::nlohmann_json TBB::tbb xxhash)

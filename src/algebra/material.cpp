@@ -106,11 +106,24 @@ template <class Table, class Same>
     }
 }
 
+// x with -0 as +0: -0 and +0 are the same constant, and hash-consing compares bits.
+// An addition of +0 does it in one instruction (-0 + +0 = +0, every other value is
+// kept), where a compare and a select per lane cost six.
+inline float without_minus_zero(float x) { return x + 0.0f; }
+
 // The fields hash-consing compares besides the children (floats by bits: -0 is
 // already folded into +0 by the callers).
 inline bool same_fields(const Term& t, Op op, Type type, int32_t ival, const float f[3]) {
     return t.op == op && t.type == type && t.ival == ival && fbits(t.f[0]) == fbits(f[0]) &&
            fbits(t.f[1]) == fbits(f[1]) && fbits(t.f[2]) == fbits(f[2]);
+}
+
+// Whether the children match, id by id: terms have a few children, for which a loop
+// is cheaper than std::equal's call of memcmp.
+inline bool same_kids(std::span<const TermId> a, const TermId* b) {
+    for (size_t i = 0; i < a.size(); ++i)
+        if (a[i] != b[i]) return false;
+    return true;
 }
 
 }  // namespace
@@ -159,16 +172,14 @@ void Material::grow_table(std::vector<Slot>& table) {
 TermId Material::intern(Op op, Type type, int32_t ival, const float fin[3], std::span<const TermId> kid_ids,
                         SourceLoc loc) {
     float f[3] = {0, 0, 0};
-    if (fin) {
-        // -0 and +0 are the same constant; keep hash-consing from telling them apart.
-        for (int i = 0; i < 3; ++i) f[i] = fin[i] == 0.0f ? 0.0f : fin[i];
-    }
+    if (fin)
+        for (int i = 0; i < 3; ++i) f[i] = without_minus_zero(fin[i]);
     const uint32_t h = static_cast<uint32_t>(hash_key(op, type, ival, f, kid_ids));
     size_t slot;
     const TermId found = probe(table_, h, [&](TermId id) {
         const Term& t = terms_[id];
         return same_fields(t, op, type, ival, f) && t.nkids == kid_ids.size() &&
-               std::equal(kid_ids.begin(), kid_ids.end(), kids_.begin() + t.kids_begin);
+               same_kids(kid_ids, kids_.data() + t.kids_begin);
     }, slot);
     if (found != kNoTerm) return found;
     if (!kid_ids.empty() && kid_ids.data() >= kids_.data() && kid_ids.data() < kids_.data() + kids_.size()) {
@@ -180,10 +191,19 @@ TermId Material::intern(Op op, Type type, int32_t ival, const float fin[3], std:
     return insert(slot, h, op, type, ival, f, kid_ids, loc);
 }
 
+uint32_t Material::leaf_hash(Op op, Type type, int32_t ival, float x, float y, float z) {
+    // intern()'s hash of a term without children: each finds the other's terms.
+    const float f[3] = {without_minus_zero(x), without_minus_zero(y), without_minus_zero(z)};
+    return static_cast<uint32_t>(hash_key(op, type, ival, f, {}));
+}
+
 TermId Material::intern_leaf(Op op, Type type, int32_t ival, float x, float y, float z, SourceLoc loc) {
-    // intern() of a term without children, with the same hash: each finds the other's terms.
-    const float f[3] = {x == 0.0f ? 0.0f : x, y == 0.0f ? 0.0f : y, z == 0.0f ? 0.0f : z};
-    const uint32_t h = static_cast<uint32_t>(hash_key(op, type, ival, f, {}));
+    return intern_leaf_hashed(op, type, ival, x, y, z, leaf_hash(op, type, ival, x, y, z), loc);
+}
+
+TermId Material::intern_leaf_hashed(Op op, Type type, int32_t ival, float x, float y, float z, uint32_t h,
+                                    SourceLoc loc) {
+    const float f[3] = {without_minus_zero(x), without_minus_zero(y), without_minus_zero(z)};
     size_t slot;
     const TermId found = probe(table_, h, [&](TermId id) {
         const Term& t = terms_[id];
@@ -214,30 +234,6 @@ TermId Material::global(GlobalId g, SourceLoc loc) {
 TermId Material::param(uint32_t index, SourceLoc loc) {
     Type t = index < params.size() ? params[index].type : Type::Float;
     return intern(Op::Param, t, static_cast<int32_t>(index), nullptr, {}, loc);
-}
-
-bool Material::const_value(TermId id, float out[3]) const {
-    const Term& t = terms_[id];
-    if (t.op != Op::Const) return false;
-    if (t.type == Type::Int) {
-        out[0] = out[1] = out[2] = static_cast<float>(t.ival);
-        return true;
-    }
-    if (t.type == Type::Float || is_triple(t.type)) {
-        for (int i = 0; i < 3; ++i) out[i] = is_triple(t.type) ? t.f[i] : t.f[0];
-        return true;
-    }
-    return false;
-}
-
-bool Material::is_const_zero(TermId id) const {
-    float v[3];
-    return const_value(id, v) && v[0] == 0 && v[1] == 0 && v[2] == 0;
-}
-
-bool Material::is_const_one(TermId id) const {
-    float v[3];
-    return const_value(id, v) && v[0] == 1 && v[1] == 1 && v[2] == 1;
 }
 
 // ---- function graph ----------------------------------------------------------
@@ -375,8 +371,6 @@ TermId Material::fold(Fn fn, Type result, std::span<const TermId> args, SourceLo
 }
 
 // ---- closures ------------------------------------------------------------------
-
-TermId Material::null_closure() { return null_; }
 
 TermId Material::closure(uint32_t closure_id, std::span<const TermId> args, SourceLoc loc) {
     return intern(Op::Closure, Type::Closure, static_cast<int32_t>(closure_id), nullptr, args, loc);

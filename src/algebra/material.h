@@ -55,6 +55,14 @@ public:
     // Raw hash-consing constructor: no folding, no canonicalisation.
     TermId intern(Op op, Type type, int32_t ival, const float f[3], std::span<const TermId> kids,
                   SourceLoc loc = {});
+    // The hash-consing hash of a term without children (a constant or global), and its
+    // intern with that hash: for a caller that interns the same constants into many
+    // arenas (a rule set's numeric constants, into every material it rewrites), which
+    // can then hash them once. intern_leaf_hashed(..., leaf_hash(...)) is const_int,
+    // const_float, const_triple or global of the same payload.
+    static uint32_t leaf_hash(Op op, Type type, int32_t ival, float x, float y, float z);
+    TermId intern_leaf_hashed(Op op, Type type, int32_t ival, float x, float y, float z, uint32_t hash,
+                              SourceLoc loc = {});
 
     // ---- function graph ---------------------------------------------------
     TermId const_int(int v, SourceLoc loc = {});
@@ -85,7 +93,7 @@ public:
     TermId component(TermId x, int i, SourceLoc loc = {});
 
     // ---- closures (canonicalising) ---------------------------------------
-    TermId null_closure();
+    TermId null_closure() const { return null_; }
     // A catalog or opaque closure with all its arguments (params then keywords).
     TermId closure(uint32_t closure_id, std::span<const TermId> args, SourceLoc loc = {});
     TermId scale(TermId weight, TermId c, SourceLoc loc = {});  // weight: float or color
@@ -99,9 +107,29 @@ public:
     bool is_const(TermId id) const { return terms_[id].op == Op::Const; }
     bool is_null_closure(TermId id) const { return terms_[id].op == Op::Sum && terms_[id].nkids == 0; }
     // Constant value as float triple (scalars broadcast); false if not constant.
-    bool const_value(TermId id, float out[3]) const;
-    bool is_const_zero(TermId id) const;  // every component exactly 0
-    bool is_const_one(TermId id) const;   // every component exactly 1
+    // Inline, as the checks below: the rewriter reads every bound argument with it.
+    bool const_value(TermId id, float out[3]) const {
+        const Term& t = terms_[id];
+        if (t.op != Op::Const) return false;
+        if (t.type == Type::Int) {
+            out[0] = out[1] = out[2] = static_cast<float>(t.ival);
+            return true;
+        }
+        if (t.type == Type::Float || is_triple(t.type)) {
+            const bool triple = is_triple(t.type);
+            for (int i = 0; i < 3; ++i) out[i] = t.f[triple ? i : 0];
+            return true;
+        }
+        return false;
+    }
+    bool is_const_zero(TermId id) const {  // every component exactly 0
+        float v[3];
+        return const_value(id, v) && v[0] == 0 && v[1] == 0 && v[2] == 0;
+    }
+    bool is_const_one(TermId id) const {  // every component exactly 1
+        float v[3];
+        return const_value(id, v) && v[0] == 1 && v[1] == 1 && v[2] == 1;
+    }
     // Splits a canonical closure term k into (weight or kNoTerm, base).
     std::pair<TermId, TermId> split_scale(TermId k) const;
     // The terms of a canonical closure: Sum children, a single term, or none.

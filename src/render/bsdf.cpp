@@ -5,25 +5,6 @@
 #include <type_traits>
 
 namespace cl::render {
-namespace {
-
-// Overflow of weight x value (huge weights on a sharp peak) saturates at FLT_MAX, so
-// no Inf leaves the BSDF; NaN never arises from finite, non-negative factors.
-inline Rgb saturate(Rgb c) {
-    for (int i = 0; i < 3; ++i)
-        if (!(c[i] <= FLT_MAX)) c[i] = std::isnan(c[i]) ? 0.0f : FLT_MAX;
-    return c;
-}
-
-// What a sampled lobe direction carries over unchanged into the mixture's sample.
-inline void take_direction(const LobeSample& ls, BsdfSample& s) {
-    s.wo = ls.wo;
-    s.eta = ls.eta;
-    s.delta = ls.delta;
-    s.pass_through = ls.pass_through;
-}
-
-}  // namespace
 
 void Bsdf::add(const Frame& frame, const LobeModel& model, Rgb weight) {
     for (int c = 0; c < 3; ++c)
@@ -82,22 +63,10 @@ Rgb Bsdf::albedo(Vec3 wi, size_t first) const {
     return a;
 }
 
-void Bsdf::prepare(Vec3 wi) {
+void Bsdf::prepare_mixture(Vec3 wi) {
     total_select_ = 0;
     smooth_prob_ = 0;
     smooth_count_ = 0;
-    if (count_ == 1) {
-        // One lobe: probability 1 wherever it scatters (any positive probability is
-        // unbiased; the albedo would only rescale it to 1).
-        Entry& e = entries_[0];
-        const float z = dot(wi, e.lobe.frame.n);  // the local z of Frame::to_local
-        const bool scatters = e.side == Side::Any || (e.side == Side::Above ? z > 0 : z != 0);
-        e.select = scatters ? 1.0f : 0.0f;
-        total_select_ = e.select;
-        smooth_count_ = e.delta ? 0 : 1;
-        smooth_prob_ = e.delta ? 0.0f : e.select;
-        return;
-    }
     for (size_t i = 0; i < count_; ++i) {
         Entry& e = entries_[i];
         float s = average(e.weight * e.lobe.albedo(wi));
@@ -117,32 +86,22 @@ void Bsdf::prepare(Vec3 wi) {
     }
 }
 
-Rgb Bsdf::eval(Vec3 wi, Vec3 wo, float* pdf) const {
+Rgb Bsdf::eval_mixture(Vec3 wi, Vec3 wo, float* pdf) const {
     Rgb f(0.0f);
     float p = 0;
     for (size_t i = 0; i < count_; ++i) {
         const Entry& e = entries_[i];
         if (e.delta) continue;
         float lobe_pdf;
-        f += e.weight * e.lobe.eval_pdf(wi, wo, &lobe_pdf);
-        if (e.select > 0) p += e.select * lobe_pdf;
+        const Rgb value = e.lobe.eval_pdf(wi, wo, &lobe_pdf);
+        add_eval(e, value, lobe_pdf, f, p);
     }
-    if (pdf) *pdf = std::isfinite(p) ? p : FLT_MAX;
-    return saturate(f);
+    return finish_eval(f, p, pdf);
 }
 
-bool Bsdf::sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
+bool Bsdf::sample_mixture(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
+    if (count_ == 1) return sample_one(entries_[0].lobe.model, wi, u, s);
     if (!(total_select_ > 0)) return false;
-    if (count_ == 1) {  // chosen with probability 1 (prepare): the lobe's sample as is
-        const Entry& e = entries_[0];
-        LobeSample ls;
-        if (!e.lobe.sample(wi, u, ls)) return false;
-        take_direction(ls, s);
-        s.pdf = ls.delta ? 0.0f : ls.pdf;
-        if (!ls.delta && !(s.pdf > 0)) return false;
-        s.weight = saturate(e.weight * ls.weight);
-        return is_finite(s.weight);
-    }
     size_t pick = count_;
     float acc = 0;
     for (size_t i = 0; i < count_; ++i) {
@@ -166,7 +125,7 @@ bool Bsdf::sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
         if (!(s.pdf > 0)) return false;
         s.weight = saturate(e.weight * ls.weight * (1.0f / e.select));
     } else {
-        Rgb f = eval(wi, ls.wo, &s.pdf);
+        Rgb f = eval_mixture(wi, ls.wo, &s.pdf);
         if (!(s.pdf > 0)) return false;
         s.weight = saturate(f * (1.0f / s.pdf));
     }

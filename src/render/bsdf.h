@@ -6,7 +6,10 @@
 // A single lobe (the common case) is chosen with probability 1 when the viewer is on a
 // side it scatters from: no albedo, no selection CDF.
 #include <array>
+#include <cfloat>
+#include <cmath>
 #include <cstddef>
+#include <variant>
 
 #include "render/lobe.h"
 
@@ -42,13 +45,26 @@ public:
     Rgb albedo(Vec3 wi, size_t first = 0) const;
 
     // Computes the selection probabilities for the viewer direction wi. Must precede
-    // eval/pdf/sample.
-    void prepare(Vec3 wi);
+    // eval/pdf/sample. Inline for a single lobe (the common case, once per hit).
+    void prepare(Vec3 wi) {
+        if (count_ == 1)
+            prepare_single(wi);
+        else
+            prepare_mixture(wi);
+    }
     bool has_smooth() const { return smooth_prob_ > 0; }  // any non-delta lobe can be picked
     bool empty() const { return total_select_ <= 0; }
     // f |cos_o| summed over non-delta lobes, and the mixture pdf of wo.
-    Rgb eval(Vec3 wi, Vec3 wo, float* pdf) const;
-    bool sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const;
+    // A lone diffuse lobe (the common case) takes the one-lobe path inline, with its
+    // model known: no call, no loop, no dispatch; the same arithmetic.
+    Rgb eval(Vec3 wi, Vec3 wo, float* pdf) const {
+        if (const DiffuseLobe* d = lone_diffuse()) return eval_one(*d, wi, wo, pdf);
+        return eval_mixture(wi, wo, pdf);
+    }
+    bool sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
+        if (const DiffuseLobe* d = lone_diffuse()) return sample_one(*d, wi, u, s);
+        return sample_mixture(wi, u_select, u, s);
+    }
     // Summed weight of the transparent lobes: what a shadow ray lets through here.
     Rgb transmittance() const;
 
@@ -74,6 +90,76 @@ private:
     };
     template <class M>
     static constexpr Traits traits_of(const M& m);
+    // One lobe: probability 1 wherever it scatters (any positive probability is
+    // unbiased; the albedo would only rescale it to 1).
+    void prepare_single(Vec3 wi) {
+        Entry& e = entries_[0];
+        const float z = dot(wi, e.lobe.frame.n);  // the local z of Frame::to_local
+        const bool scatters = e.side == Side::Any || (e.side == Side::Above ? z > 0 : z != 0);
+        e.select = scatters ? 1.0f : 0.0f;
+        total_select_ = e.select;
+        smooth_count_ = e.delta ? 0 : 1;
+        smooth_prob_ = e.delta ? 0.0f : e.select;
+    }
+    // Any other count: selection by weight x albedo.
+    void prepare_mixture(Vec3 wi);
+
+    // Overflow of weight x value (huge weights on a sharp peak) saturates at FLT_MAX, so
+    // no Inf leaves the BSDF; NaN never arises from finite, non-negative factors.
+    static Rgb saturate(Rgb c) {
+        for (int i = 0; i < 3; ++i)
+            if (!(c[i] <= FLT_MAX)) c[i] = std::isnan(c[i]) ? 0.0f : FLT_MAX;
+        return c;
+    }
+    const DiffuseLobe* lone_diffuse() const {
+        return count_ == 1 ? std::get_if<DiffuseLobe>(&entries_[0].lobe.model) : nullptr;
+    }
+    // One smooth entry's share of eval (value and density of its lobe at wo), and the
+    // result from the sums.
+    static void add_eval(const Entry& e, Rgb value, float lobe_pdf, Rgb& f, float& p) {
+        f += e.weight * value;
+        if (e.select > 0) p += e.select * lobe_pdf;
+    }
+    static Rgb finish_eval(Rgb f, float p, float* pdf) {
+        if (pdf) *pdf = std::isfinite(p) ? p : FLT_MAX;
+        return saturate(f);
+    }
+    // eval and sample of the only lobe, whose model is m (a model type, or the
+    // LobeModel for any: dispatched).
+    template <class M>
+    Rgb eval_one(const M& m, Vec3 wi, Vec3 wo, float* pdf) const {
+        const Entry& e = entries_[0];
+        Rgb f(0.0f);
+        float p = 0;
+        if (!e.delta) {
+            float lobe_pdf;
+            const Rgb value = e.lobe.eval_pdf_as(m, wi, wo, &lobe_pdf);
+            add_eval(e, value, lobe_pdf, f, p);
+        }
+        return finish_eval(f, p, pdf);
+    }
+    template <class M>
+    bool sample_one(const M& m, Vec3 wi, Vec3 u, BsdfSample& s) const {
+        if (!(total_select_ > 0)) return false;
+        // Chosen with probability 1 (prepare): the lobe's sample as is.
+        const Entry& e = entries_[0];
+        LobeSample ls;
+        if (!e.lobe.sample_as(m, wi, u, ls)) return false;
+        take_direction(ls, s);
+        s.pdf = ls.delta ? 0.0f : ls.pdf;
+        if (!ls.delta && !(s.pdf > 0)) return false;
+        s.weight = saturate(e.weight * ls.weight);
+        return is_finite(s.weight);
+    }
+    // What a sampled lobe direction carries over unchanged into the mixture's sample.
+    static void take_direction(const LobeSample& ls, BsdfSample& s) {
+        s.wo = ls.wo;
+        s.eta = ls.eta;
+        s.delta = ls.delta;
+        s.pass_through = ls.pass_through;
+    }
+    Rgb eval_mixture(Vec3 wi, Vec3 wo, float* pdf) const;
+    bool sample_mixture(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const;
     std::array<Entry, kMaxLobes> entries_;
     size_t count_ = 0;
     float total_select_ = 0, smooth_prob_ = 0;

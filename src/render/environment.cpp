@@ -65,6 +65,12 @@ Environment Environment::latlong(ImageRgb map, float scale) {
     for (size_t j = 0; j < ny; ++j)
         for (size_t i = 0; i < nx; ++i)
             e.densities_[j * nx + i] = e.rows_[j].prob * e.cells_[j * nx + i].entry.prob * float(nx * ny);
+    const double row_step = M_PI / double(ny), column_step = 2.0 * M_PI / double(nx);
+    e.angle_tables_ = row_step <= AngleSteps::kMaxStep && column_step <= AngleSteps::kMaxStep;
+    if (e.angle_tables_) {
+        e.row_angles_ = AngleSteps(0.0, row_step, ny);
+        e.column_angles_ = AngleSteps(0.5 * column_step, column_step, nx);
+    }
     return e;
 }
 
@@ -156,11 +162,18 @@ Rgb Environment::sample(float u1, float u2, Vec3* d, float* pdf) const {
     float x = (to_float(i) + rx) / fnx_, y = (to_float(j) + ry) / fny_;
     float density = prow * pcol * fcells_;
     float u = x + half_texel_;
-    // theta = pi y = 2 pi (y / 2), phi = 2 pi u (u <= 1 + 0.5 / W: sincos_turns's range).
+    // theta = pi y = 2 pi (y / 2), phi = 2 pi u (u <= 1 + 0.5 / W: sincos_turns's range),
+    // from the cell's angles where there are tables.
     float st, ct, sp, cp;
-    sincos_turns(0.5f * y, &st, &ct);
+    if (angle_tables_)
+        row_angles_.at(j, ry, &st, &ct);
+    else
+        sincos_turns(0.5f * y, &st, &ct);
     if (!(st > 1e-7f) || !(density > 0)) return Rgb(0.0f);
-    sincos_turns(u, &sp, &cp);
+    if (angle_tables_)
+        column_angles_.at(i, rx, &sp, &cp);
+    else
+        sincos_turns(u, &sp, &cp);
     *d = Vec3(sp * st, ct, -cp * st);
     *pdf = density / (2.0f * kPi * kPi * st);
     // The map at the sampled (u, v) itself: no mapping back from d (atan2, acos).

@@ -9,6 +9,7 @@
 // alias tables, distribution.h), then a point is drawn uniformly in (u, v). A patch
 // whose corners are all black is never chosen and has zero radiance, so the estimator
 // is unbiased.
+#include "render/angle_steps.h"
 #include "render/distribution.h"
 #include "render/image.h"
 
@@ -53,6 +54,11 @@ private:
     // density() of every cell, precomputed: an escaping path's MIS weight reads one
     // float from this table (in cache) instead of a row entry and a line of cells_.
     std::vector<float> densities_;
+    // sin, cos of theta at the cell rows (pi j / (H - 1)) and of phi at the cell columns
+    // (2 pi (i + 1/2) / W): a sample's angles from its cell's plus its offset in the
+    // cell. Only where the cells are at most AngleSteps::kMaxStep wide (else empty).
+    AngleSteps row_angles_, column_angles_;
+    bool angle_tables_ = false;
 };
 
 }  // namespace cl::render

@@ -96,7 +96,9 @@ void sample_light(const World& world, PathState& p, const Vertex& v, Rng& rng, T
     const size_t n_emitters = world.emitter_count(), n_area = world.area_light_count();
     const float select_prob = world.emitter_select_prob();
     float ue = rng.next();
-    size_t e = std::min(size_t(ue * float(n_emitters)), n_emitters - 1);
+    // Through int: the same values for any count below 2^31 (the product is below the
+    // count), and a size_t's conversions to and from float are a dozen instructions each.
+    size_t e = size_t(std::min(int(ue * float(int(n_emitters))), int(n_emitters) - 1));
     float u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
     Vec3 wl, light_p;
     Rgb le(0.0f);
@@ -225,30 +227,25 @@ bool advance_path(const World& world, const IntegratorSettings& settings, PathSt
     return advance_path(world, settings, p, hit, sp, nullptr, rng, ctx);
 }
 
-bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
-                  const ShadingPoint& sp, const float* roots, Rng& rng, TraceContext& ctx) {
+// The environment's radiance, MIS-weighted against the light sample of the last
+// vertex unless that vertex was delta.
+void escape_path(const World& world, PathState& p) {
     const Environment& env = world.environment();
+    if (!env.present()) return;
+    if (p.prev_delta) {
+        p.L += p.beta * env.eval(p.dir);
+    } else {
+        float pdf_env;
+        Rgb le = env.eval(p.dir, &pdf_env);
+        p.L += p.beta * le * power_heuristic(p.prev_pdf, world.emitter_select_prob() * pdf_env);
+    }
+}
+
+bool scatter_at_surface(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
+                        const ShadingPoint& sp, const float* roots, Rng& rng, TraceContext& ctx) {
     const size_t n_emitters = world.emitter_count();
     const float select_prob = world.emitter_select_prob();
     const Vec3 dir = p.dir;
-    ++ctx.rays;
-    if (!p.media.empty()) [[unlikely]] {
-        // Free flight through the medium up to the surface found (or none).
-        const int flight = free_flight(world, settings, p, hit, rng, ctx);
-        if (flight >= 0) return flight == 1;
-    }
-    if (hit.object == Hit::kMiss) {
-        if (env.present()) {
-            if (p.prev_delta) {
-                p.L += p.beta * env.eval(dir);
-            } else {
-                float pdf_env;
-                Rgb le = env.eval(dir, &pdf_env);
-                p.L += p.beta * le * power_heuristic(p.prev_pdf, select_prob * pdf_env);
-            }
-        }
-        return false;
-    }
     Bsdf& bsdf = ctx.bsdf;
     const ClosurePlan& plan = world.plan(hit.object);
     // has_media() first: scenes without media then read no per-object entry per hit.
@@ -310,6 +307,19 @@ bool advance_path(const World& world, const IntegratorSettings& settings, PathSt
     if (!survives_roulette(settings, p, rng)) return false;
     ++p.depth;
     return true;
+}
+
+bool advance_path_in_medium(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
+                            const ShadingPoint& sp, const float* roots, Rng& rng, TraceContext& ctx) {
+    ++ctx.rays;
+    // Free flight through the medium up to the surface found (or none).
+    const int flight = free_flight(world, settings, p, hit, rng, ctx);
+    if (flight >= 0) return flight == 1;
+    if (hit.object == Hit::kMiss) {
+        escape_path(world, p);
+        return false;
+    }
+    return scatter_at_surface(world, settings, p, hit, sp, roots, rng, ctx);
 }
 
 Rgb guard_radiance(Rgb L, TraceContext& ctx) {

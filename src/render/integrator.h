@@ -100,8 +100,28 @@ bool advance_path(const World& world, const IntegratorSettings& settings, PathSt
 // renderer's stages compute those of many paths at once): sp is
 // world.shading_point(hit, p.dir) (unread for a miss), roots what the hit object's
 // plan.evaluate_roots gives at sp, or null to let shade() evaluate them.
-bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
-                  const ShadingPoint& sp, const float* roots, Rng& rng, TraceContext& ctx);
+// Inline: the block renderer calls it for every ray, and an escaping ray (every path's
+// last) then costs the environment's lookup and no call with eight arguments.
+inline bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
+                         const ShadingPoint& sp, const float* roots, Rng& rng, TraceContext& ctx);
+// The parts of advance_path: the path in a medium (free flight first), the ray that
+// escaped (the environment's radiance), the surface hit.
+bool advance_path_in_medium(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
+                            const ShadingPoint& sp, const float* roots, Rng& rng, TraceContext& ctx);
+void escape_path(const World& world, PathState& p);
+bool scatter_at_surface(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
+                        const ShadingPoint& sp, const float* roots, Rng& rng, TraceContext& ctx);
+inline bool advance_path(const World& world, const IntegratorSettings& settings, PathState& p, const Hit& hit,
+                         const ShadingPoint& sp, const float* roots, Rng& rng, TraceContext& ctx) {
+    if (!p.media.empty()) [[unlikely]]
+        return advance_path_in_medium(world, settings, p, hit, sp, roots, rng, ctx);
+    ++ctx.rays;
+    if (hit.object == Hit::kMiss) {
+        escape_path(world, p);
+        return false;
+    }
+    return scatter_at_surface(world, settings, p, hit, sp, roots, rng, ctx);
+}
 inline void resolve_shadow(PathState& p, bool occluded) {
     if (!occluded) p.L += p.shadow_contribution;
     p.shadow_pending = false;

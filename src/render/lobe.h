@@ -8,6 +8,7 @@
 // wi points towards the viewer (previous vertex), wo towards the light (next vertex),
 // as in the reference README 1.6. `Lobe` wraps them in a std::variant with the frame:
 // no virtual calls and no heap allocation per hit.
+#include <type_traits>
 #include <variant>
 
 #include "render/fresnel.h"
@@ -238,37 +239,53 @@ struct Lobe {
     bool is_delta() const {
         return visit_model(model, [](const auto& m) { return std::decay_t<decltype(m)>::kDelta; });
     }
+    // Each operation transforms its directions to the local frame inside the model's
+    // case, not before the dispatch: an inline model that reads only the local z (the
+    // diffuse lobe) then costs one dot product per direction instead of three, as the
+    // unused x and y are dead code there. The same values either way.
     Rgb eval(Vec3 wi, Vec3 wo) const {
-        Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
-        return visit_model(model, [&](const auto& m) { return m.eval(a, b); });
+        return visit_model(model, [&](const auto& m) { return m.eval(frame.to_local(wi), frame.to_local(wo)); });
     }
     float pdf(Vec3 wi, Vec3 wo) const {
-        Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
-        return visit_model(model, [&](const auto& m) { return m.pdf(a, b); });
+        return visit_model(model, [&](const auto& m) { return m.pdf(frame.to_local(wi), frame.to_local(wo)); });
     }
     // eval and pdf together; models with shared work define their own eval_pdf.
     // eval_pdf and sample are always inline: in Bsdf's loops the frame transforms and
     // the model's call then take their operands from registers.
     [[gnu::always_inline]] Rgb eval_pdf(Vec3 wi, Vec3 wo, float* pdf) const {
-        Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
-        return visit_model(model, [&](const auto& m) -> Rgb {
+        return visit_model(model, [&](const auto& m) { return eval_pdf_as(m, wi, wo, pdf); });
+    }
+    [[gnu::always_inline]] bool sample(Vec3 wi, Vec3 u, LobeSample& s) const {
+        return visit_model(model, [&](const auto& m) { return sample_as(m, wi, u, s); });
+    }
+    // eval_pdf and sample with the model m (this lobe's, known to the caller), without
+    // the dispatch; m may also be the LobeModel itself (dispatched).
+    template <class M>
+    [[gnu::always_inline]] Rgb eval_pdf_as(const M& m, Vec3 wi, Vec3 wo, float* pdf) const {
+        if constexpr (std::is_same_v<M, LobeModel>) {
+            return eval_pdf(wi, wo, pdf);
+        } else {
+            const Vec3 a = frame.to_local(wi), b = frame.to_local(wo);
             if constexpr (requires { m.eval_pdf(a, b, pdf); }) {
                 return m.eval_pdf(a, b, pdf);
             } else {
                 *pdf = m.pdf(a, b);
                 return m.eval(a, b);
             }
-        });
+        }
     }
-    [[gnu::always_inline]] bool sample(Vec3 wi, Vec3 u, LobeSample& s) const {
-        Vec3 a = frame.to_local(wi);
-        bool ok = visit_model(model, [&](const auto& m) { return m.sample(a, u, s); });
-        if (ok) s.wo = normalize(frame.to_world(s.wo));
-        return ok;
+    template <class M>
+    [[gnu::always_inline]] bool sample_as(const M& m, Vec3 wi, Vec3 u, LobeSample& s) const {
+        if constexpr (std::is_same_v<M, LobeModel>) {
+            return sample(wi, u, s);
+        } else {
+            if (!m.sample(frame.to_local(wi), u, s)) return false;
+            s.wo = normalize(frame.to_world(s.wo));
+            return true;
+        }
     }
     Rgb albedo(Vec3 wi) const {
-        Vec3 a = frame.to_local(wi);
-        return visit_model(model, [&](const auto& m) { return m.albedo(a); });
+        return visit_model(model, [&](const auto& m) { return m.albedo(frame.to_local(wi)); });
     }
 };
 

@@ -73,16 +73,15 @@ inline Vec3 Microfacet::sample_visible(Vec3 wi, float u1, float u2) const {
     // Stretch to the unit-roughness configuration.
     Vec3 v = normalize(Vec3(ax * wi.x, ay * wi.y, wi.z));
     if (kind != MicrofacetKind::GGX) return sample_visible_beckmann(v, u1, u2);
-    // Heitz 2018: sample the projected hemisphere of the stretched view.
-    float lensq = v.x * v.x + v.y * v.y;
-    Vec3 t1 = lensq > 0 ? Vec3(-v.y, v.x, 0) * (1.0f / std::sqrt(lensq)) : Vec3(1, 0, 0);
-    Vec3 t2 = cross(v, t1);
-    float r = std::sqrt(u1), sp, cp;
+    // Dupuy and Benyoub 2023: the visible normals of the unit-roughness view v are the
+    // directions of v + c for c uniform on the spherical cap z > -v.z of the unit
+    // sphere (nh below, unnormalised: the normalisation after unstretching does it).
+    // The same density as Heitz 2018's projected hemisphere, with one square root and
+    // no tangent frame.
+    float z = (1.0f - u1) * (1.0f + v.z) - v.z, sp, cp;
     sincos_turns(u2, &sp, &cp);
-    float p1 = r * cp, p2 = r * sp;
-    float s = 0.5f * (1.0f + v.z);
-    p2 = (1.0f - s) * safe_sqrt(1.0f - p1 * p1) + s * p2;
-    Vec3 nh = t1 * p1 + t2 * p2 + v * safe_sqrt(1.0f - p1 * p1 - p2 * p2);
+    const float sin_theta = safe_sqrt(1.0f - z * z);
+    const Vec3 nh(sin_theta * cp + v.x, sin_theta * sp + v.y, z + v.z);
     return normalize(Vec3(ax * nh.x, ay * nh.y, std::max(1e-7f, nh.z)));
 }
 

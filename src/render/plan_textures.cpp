@@ -40,6 +40,16 @@ bool wrap_mode(Wrap w, bool t_axis, const eval::TextureCache& cache, const std::
     return code == OT::WrapBlack || code == OT::WrapClamp || code == OT::WrapPeriodic;
 }
 
+// |x| <= bound, false for NaN.
+inline bool within(float x, float bound) { return std::fabs(x) <= bound; }
+
+// Every texel of the plane within the bound.
+bool plane_within(const eval::TextureCache::Planes& planes, int plane, float bound) {
+    const float* p = planes.plane[plane];
+    const size_t n = size_t(planes.width) * size_t(planes.height);
+    return std::all_of(p, p + n, [bound](float x) { return within(x, bound); });
+}
+
 }  // namespace
 
 std::optional<PlanTextures> PlanTextures::recognise(const eval::Program& program) {
@@ -53,7 +63,7 @@ std::optional<PlanTextures> PlanTextures::recognise(const eval::Program& program
             for (uint32_t l = 0; l < pt.lookups_.size() && !found; ++l)
                 for (int c = 0; c < pt.lookups_[l].channels && !found; ++c)
                     if (pt.lookups_[l].dest[c] == ins.s[0]) {
-                        pt.stores_.push_back(Store{ins.aux, l, uint32_t(c)});
+                        pt.stores_.push_back(Store{ins.aux, 3 * l + uint32_t(c)});
                         found = true;
                     }
             if (!found) return std::nullopt;
@@ -93,6 +103,15 @@ std::optional<PlanTextures> PlanTextures::recognise(const eval::Program& program
         pt.lookups_.push_back(lk);
     }
     if (pt.lookups_.empty()) return std::nullopt;
+    pt.bounded_ = std::all_of(pt.lookups_.begin(), pt.lookups_.end(), [](const Lookup& lk) {
+        for (int c = 0; c < lk.channels; ++c)
+            if (lk.src[c] < 0 ? !within(lk.fill, kBound) : !plane_within(lk.planes, lk.src[c], kBound)) return false;
+        return true;
+    });
+    const Lookup& first = pt.lookups_[0];
+    pt.direct_ = pt.bounded_ && pt.lookups_.size() == 1 && pt.stores_.size() == size_t(first.channels);
+    for (size_t k = 0; k < pt.stores_.size() && pt.direct_; ++k)
+        pt.direct_ = pt.stores_[k].out == k && pt.stores_[k].src == k;
     return pt;
 }
 
@@ -104,6 +123,9 @@ inline float scrub(float r) {
     if (std::isinf(r)) return r > 0 ? FLT_MAX : -FLT_MAX;
     return r;
 }
+
+// What a store writes: scrubbed, unless the lookups are bounded (PlanTextures::bounded_).
+inline float stored(float r, bool bounded) { return bounded ? r : scrub(r); }
 
 // Far outside [0, 1] the texel index leaves int range: the evaluator handles those.
 inline bool in_range(float u, float v) { return std::fabs(u) < 1e6f && std::fabs(v) < 1e6f; }
@@ -123,9 +145,28 @@ inline bool in_range(float u, float v) { return std::fabs(u) < 1e6f && std::fabs
     x0 -= x < float(x0) ? 1 : 0;
     y0 -= y < float(y0) ? 1 : 0;
     const float fx = x - float(x0), fy = y - float(y0);
-    int ix[2] = {x0, x0 + 1}, iy[2] = {y0, y0 + 1};
     // Texel weights; a black-wrapped texel outside the image weighs 0.
-    float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
+    const float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
+    // OIIO's bilerp: (1 - fy) ((1 - fx) t00 + fx t01) + fy ((1 - fx) t10 + fx t11).
+    auto bilerp = [&](float t00, float t01, float t10, float t11) {
+        return wy[0] * (wx[0] * t00 + wx[1] * t01) + wy[1] * (wx[0] * t10 + wx[1] * t11);
+    };
+    // All four texels inside the image (most lookups): no wrap mode applies, so no
+    // per-texel wrapping, inside flags or selects; the same texels and arithmetic.
+    // (unsigned: one compare tests both 0 <= x0 and x0 + 1 < w.)
+    if (unsigned(x0) < unsigned(w - 1) && unsigned(y0) < unsigned(h - 1)) {
+        const size_t row = size_t(y0) * size_t(w) + size_t(x0);
+        for (int c = 0; c < lk.channels; ++c) {
+            if (lk.src[c] < 0) {
+                res[c] = lk.fill;
+                continue;
+            }
+            const float* t = lk.planes.plane[lk.src[c]] + row;
+            res[c] = bilerp(t[0], t[1], t[w], t[w + 1]);
+        }
+        return true;
+    }
+    int ix[2] = {x0, x0 + 1}, iy[2] = {y0, y0 + 1};
     bool in_x[2] = {true, true}, in_y[2] = {true, true};
     auto wrap = [](int i, int n, WrapMode m, bool& inside) {
         if (i >= 0 && i < n) return i;
@@ -157,19 +198,19 @@ inline bool in_range(float u, float v) { return std::fabs(u) < 1e6f && std::fabs
         for (int a = 0; a < 2; ++a)
             for (int b = 0; b < 2; ++b)
                 t[a][b] = all_inside || inside[a][b] ? plane[offset[a][b]] : 0.0f;
-        // OIIO's bilerp: (1 - fy) ((1 - fx) t00 + fx t01) + fy ((1 - fx) t10 + fx t11).
-        res[c] = wy[0] * (wx[0] * t[0][0] + wx[1] * t[0][1]) + wy[1] * (wx[0] * t[1][0] + wx[1] * t[1][1]);
+        res[c] = bilerp(t[0][0], t[0][1], t[1][0], t[1][1]);
     }
     return true;
 }
 
 bool PlanTextures::run(float u, float v, float* values) const {
-    float res[kMaxLookups][3];
+    float res[kMaxLookups * 3];  // lookup l's channels at 3 l
     const size_t nl = lookups_.size();
     if (!in_range(u, v) || nl > kMaxLookups) return false;
+    if (direct_) return lookup(lookups_[0], u, v, values);
     for (size_t l = 0; l < nl; ++l)
-        if (!lookup(lookups_[l], u, v, res[l])) return false;
-    for (const Store& s : stores_) values[s.out] = scrub(res[s.lookup][s.channel]);
+        if (!lookup(lookups_[l], u, v, res + 3 * l)) return false;
+    for (const Store& s : stores_) values[s.out] = stored(res[s.src], bounded_);
     return true;
 }
 
@@ -180,10 +221,16 @@ void PlanTextures::run(const float* u, const float* v, size_t n, float* out, siz
         for (size_t i = 0; i < n; ++i) declined.push_back(uint32_t(i));
         return;
     }
+    if (direct_) {
+        const Lookup& lk = lookups_[0];
+        for (size_t i = 0; i < n; ++i)
+            if (!(in_range(u[i], v[i]) && lookup(lk, u[i], v[i], out + i * stride))) declined.push_back(uint32_t(i));
+        return;
+    }
     // Chunks of lanes, each lookup over all lanes of the chunk: the lookup's fields stay
     // in registers across the lanes.
     constexpr size_t kChunk = 64;
-    float res[kChunk][kMaxLookups][3];
+    float res[kChunk][kMaxLookups * 3];
     bool taken[kChunk];
     for (size_t i0 = 0; i0 < n; i0 += kChunk) {
         const size_t m = std::min(kChunk, n - i0);
@@ -191,7 +238,7 @@ void PlanTextures::run(const float* u, const float* v, size_t n, float* out, siz
         for (size_t l = 0; l < nl; ++l) {
             const Lookup& lk = lookups_[l];
             for (size_t k = 0; k < m; ++k)
-                if (taken[k]) taken[k] = lookup(lk, u[i0 + k], v[i0 + k], res[k][l]);
+                if (taken[k]) taken[k] = lookup(lk, u[i0 + k], v[i0 + k], res[k] + 3 * l);
         }
         for (size_t k = 0; k < m; ++k) {
             if (!taken[k]) {
@@ -199,7 +246,7 @@ void PlanTextures::run(const float* u, const float* v, size_t n, float* out, siz
                 continue;
             }
             float* values = out + (i0 + k) * stride;
-            for (const Store& s : stores_) values[s.out] = scrub(res[k][s.lookup][s.channel]);
+            for (const Store& s : stores_) values[s.out] = stored(res[k][s.src], bounded_);
         }
     }
 }

@@ -47,12 +47,22 @@ private:
     };
     struct Store {
         uint32_t out;  // 3 * root + channel
-        uint32_t lookup, channel;
+        uint32_t src;  // 3 * lookup + channel: the value's index in a point's results
     };
     // One lookup's channels at (u, v) to res; false beyond exact texel range.
     static bool lookup(const Lookup& lk, float u, float v, float* res);
     std::vector<Lookup> lookups_;
     std::vector<Store> stores_;
+    // Every texel read and every fill value is finite and at most kBound in magnitude,
+    // so no bilinear result (weights in [0, 1], summing to 1 up to rounding) can be
+    // NaN or Inf: the stores then skip the evaluator's scrub, which would return them
+    // unchanged.
+    static constexpr float kBound = 1e30f;
+    bool bounded_ = false;
+    // One bounded lookup whose results are stored in order, to values 0 .. channels - 1
+    // (texture(...) * closure): a point's lookup then writes its values itself, with no
+    // result row and no store loop (and writes nothing when it declines the point).
+    bool direct_ = false;
 };
 
 }  // namespace cl::render

@@ -80,9 +80,16 @@ void evaluate_lane_roots(const World& world, int n_hit, const Hit* hits, const S
     }
     int order[kLanes], n_var = 0;
     size_t total = 0;
+    // The last object's root_floats() (a call): a step's hits are mostly on few objects.
+    uint32_t last_object = Hit::kMiss;
+    size_t last_floats = 0;
     for (int k = 0; k < n_hit; ++k) {
         roots[k] = nullptr;
-        const size_t floats = world.plan(hits[k].object).root_floats();
+        if (hits[k].object != last_object) {
+            last_object = hits[k].object;
+            last_floats = world.plan(last_object).root_floats();
+        }
+        const size_t floats = last_floats;
         if (floats == 0) continue;
         total += floats;
         // Insertion by object, stable: hits of one object stay in step order.

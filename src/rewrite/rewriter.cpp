@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <iterator>
 #include <stdexcept>
 
 #include "rewrite/template_eval.h"
@@ -93,7 +94,10 @@ public:
             for (TermId k : m_.kids(id)) reach(k);
         }
         // Bottom-up in id order: children always have smaller ids than their parents.
-        std::sort(s_.order.begin(), s_.order.end());
+        // The closure terms of a material are few (a handful): an insertion sort beats
+        // std::sort's set-up there, and the rare large material keeps std::sort.
+        if (s_.order.size() <= 16) insertion_sort(s_.order.data(), s_.order.size());
+        else std::sort(s_.order.begin(), s_.order.end());
         for (TermId id : s_.order) visit(id);
     }
 
@@ -119,6 +123,15 @@ public:
     size_t applied = 0;
 
 private:
+    static void insertion_sort(TermId* a, size_t n) {
+        for (size_t i = 1; i < n; ++i) {
+            const TermId x = a[i];
+            size_t j = i;
+            for (; j > 0 && a[j - 1] > x; --j) a[j] = a[j - 1];
+            a[j] = x;
+        }
+    }
+
     void visit(TermId id) {
         // A copy: applying rules grows the arena, which may move its terms.
         const Term t = m_.term(id);
@@ -241,21 +254,29 @@ private:
                         c.count * sizeof(Val));
         }
         for (const Binding& b : binds) {
-            // Straight into the slot, unless a repeated variable is compared with it.
-            Val repeated;
-            Val& v = b.equality ? repeated : slots_[b.slot];
-            switch (b.kind) {
-                case Binding::Arg: ev_.load_term(m_.kid(node, b.index), v); break;
-                case Binding::Weight: ev_.load_term(weight, v); break;
-                default: {
-                    const Operand& k = kids[swapped ? b.child ^ 1 : b.child];
-                    v = s_.fields[k.fbeg + b.index];
-                    break;
-                }
+            // Straight into the slot, unless a repeated variable is compared with it
+            // (the temporary is only built then: most bindings are not repeats).
+            if (!b.equality) {
+                load_binding(b, swapped, node, kids, weight, slots_[b.slot]);
+                continue;
             }
-            if (b.equality && !same_value(slots_[b.slot], v)) return false;
+            Val repeated;
+            load_binding(b, swapped, node, kids, weight, repeated);
+            if (!same_value(slots_[b.slot], repeated)) return false;
         }
         return true;
+    }
+
+    void load_binding(const Binding& b, bool swapped, TermId node, const Operand* kids, TermId weight, Val& v) const {
+        switch (b.kind) {
+            case Binding::Arg: ev_.load_term(m_.kid(node, b.index), v); break;
+            case Binding::Weight: ev_.load_term(weight, v); break;
+            default: {
+                const Operand& k = kids[swapped ? b.child ^ 1 : b.child];
+                v = s_.fields[k.fbeg + b.index];
+                break;
+            }
+        }
     }
 
     // Room for n more field values at the end; returns where they start. The buffer
@@ -275,6 +296,43 @@ private:
     Val* slots_;
     size_t n_ = 0;        // the input's term count
     uint32_t nfields_ = 0;  // the field values in use in s_.fields
+};
+
+// The root's FormFields, one per (field, value) pair, as an iterator range for
+// std::vector's constructor, which then allocates once and constructs each field in
+// place. Random access, so that the range's length is one subtraction (only the
+// operations the vector uses are defined).
+class FormFieldSource {
+public:
+    using iterator_category = std::random_access_iterator_tag;
+    using value_type = FormField;
+    using difference_type = std::ptrdiff_t;
+    using pointer = const FormField*;
+    using reference = FormField;
+
+    FormFieldSource(const Field* field, const Val* value) : field_(field), value_(value) {}
+    FormField operator*() const { return {field_->name, value_->id, value_->c}; }
+    FormFieldSource& operator++() {
+        ++field_;
+        ++value_;
+        return *this;
+    }
+    FormFieldSource operator++(int) {
+        FormFieldSource old = *this;
+        ++*this;
+        return old;
+    }
+    FormFieldSource& operator+=(difference_type n) {
+        field_ += n;
+        value_ += n;
+        return *this;
+    }
+    difference_type operator-(const FormFieldSource& o) const { return field_ - o.field_; }
+    bool operator==(const FormFieldSource& o) const { return field_ == o.field_; }
+
+private:
+    const Field* field_;
+    const Val* value_;
 };
 
 Scratch& thread_scratch() {
@@ -314,18 +372,14 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
         const NormalForm& nf = rs.states[o.state];
         form.state = o.state;
         form.name = nf.name;
-        // Sized once and filled in place: emplace_back re-reads both sizes per field.
-        // The values are read before the realisation, whose slots they are.
-        const size_t n = nf.fields.size();
-        // Member by member: assigning a braced FormField built it on the stack first.
-        form.fields.resize(n);
-        FormField* f = form.fields.data();
-        for (size_t i = 0; i < n; ++i) {
-            const Val& v = pass.field(o, i);
-            f[i].name = nf.fields[i].name;
-            f[i].term = v.id;
-            f[i].value = v.c;
-        }
+        // Built straight into the vector's storage from (field, value) pairs: a sized
+        // vector value-initialised every field before it was filled, and emplace_back
+        // re-reads both sizes per field. The values are read before the realisation,
+        // whose slots they are.
+        const Val* values = &pass.field(o, 0);
+        form.fields = std::vector<FormField>(
+            FormFieldSource{nf.fields.data(), values},
+            FormFieldSource{nf.fields.data() + nf.fields.size(), values + nf.fields.size()});
         m.root = pass.realise(old_root);
         for (ShaderOutput& out : m.outputs)
             if (out.value == old_root) out.value = m.root;

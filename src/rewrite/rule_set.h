@@ -118,8 +118,10 @@ enum class POp : uint8_t {
     AddClosures,    // dst = src[0] + src[1]
     LayerClosures,  // dst = layer(src[0], src[1])
     NullClosure,    // dst = the null closure
-    // After the last instruction of every program (not counted in TProgram::count): the
-    // evaluator's threaded dispatch stops on it instead of testing for the end per step.
+    // After the last instruction of every program, also of one with no instructions
+    // (not counted in TProgram::count), and first in RuleSet::pcode, where a program
+    // that was never built (begin 0, count 0) starts: the evaluator's threaded dispatch
+    // stops on it instead of testing for the end per step, so running any program is safe.
     End,
 };
 // dst is a register; src are operands (Branch: src[1] is an index into pselects).
@@ -146,7 +148,7 @@ struct PSelect {
 
 struct TProgram {
     uint32_t begin = 0;   // index into RuleSet::pcode
-    uint32_t count = 0;   // instructions, then one End (none when count is 0)
+    uint32_t count = 0;   // instructions, then one End
     uint16_t result = 0;  // the operand of the root's value
 };
 
@@ -282,6 +284,9 @@ public:
     std::vector<PSelect> pselects;
     std::vector<uint32_t> pargs;  // the realisation programs' closure arguments (PArg)
     std::vector<Val> pconsts;  // the numeric constants as the evaluator folds them
+    // Material::leaf_hash of each numeric constant's term (0 for the others), so that a
+    // rewrite interns the constants it needs as terms without hashing them again.
+    std::vector<uint32_t> pconst_hashes;
     uint32_t pregisters = 0;         // the most registers a program uses
     // The slots the evaluator provides: the most any rule binds or any normal form
     // has fields (a realisation's slots are its fields), at least 64.

@@ -86,7 +86,8 @@ TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, 
       nprograms_(rs.tprogram.size()),
       file_(memo.file(rs)),
       slots_(file_ + rs.file_slots()),
-      file_slots_(rs.file_slots()) {
+      file_slots_(rs.file_slots()),
+      file_consts_(rs.file_consts()) {
     std::fill(std::begin(globals_), std::end(globals_), kNoTerm);
 }
 
@@ -357,15 +358,21 @@ op_End:
 }
 #undef CL_POPS
 
-TermId TemplateEval::operand_term(uint16_t x) {
+TermId TemplateEval::new_operand_term(uint16_t x) {
     // A register keeps its term, as the memo keeps a node's; slots and constants are
     // read-only here, and interning them again finds the same term.
     Val& v = file_[x];
-    if (x < file_slots_) {
-        if (v.id == kNoTerm) v.id = term(v);
-        return v.id;
-    }
-    return v.id != kNoTerm ? v.id : term(v);
+    if (x < file_slots_) return v.id = term(v);
+    if (x < file_consts_) return term(v);
+    // A constant of the rule set: its term is kept for the rest of the rewrite.
+    const uint32_t index = x - file_consts_;
+    const TermId c = consts_[index];
+    return c != kNoTerm ? c : new_pconst_term(index);
+}
+
+TermId TemplateEval::new_pconst_term(uint32_t index) {
+    memo_.consts_set().push_back(index);
+    return consts_[index] = constant_leaf(rs_.pconsts[index].c).intern(m_, rs_.pconst_hashes[index]);
 }
 
 void TemplateEval::run_call(const PInstr& in) {
@@ -409,17 +416,8 @@ TermId TemplateEval::term(const Val& v) {
     return id;
 }
 
-TermId intern_constant(Material& m, const FoldValue& c) {
-    switch (c.type) {
-        case Type::Int: return m.const_int(int(c.v[0]));
-        case Type::Float: return m.const_float(c.v[0]);
-        default: return m.const_triple(c.type, c.v[0], c.v[1], c.v[2]);
-    }
-}
-
-TermId TemplateEval::constant(int32_t index) {
+TermId TemplateEval::new_constant(int32_t index) {
     TermId& c = consts_[index];
-    if (c != kNoTerm) return c;
     memo_.consts_set().push_back(uint32_t(index));
     const ConstValue& v = rs_.consts[index];
     switch (v.type) {

@@ -29,13 +29,10 @@ namespace cl::rw {
 // A value as a slot or field keeps it: the arena does not tell -0 from +0, so
 // neither may the bindings (a sign of zero would otherwise leak across rules).
 inline Val canonical(Val v) {
+    // -0 + +0 = +0, and every other value is kept: one addition per lane, where a mask
+    // of the zero's sign bit cost three instructions and two moves.
     if (v.is_const)
-        for (float& x : v.c.v) {
-            // Clears the sign bit of a zero only: a mask, not a branch per lane.
-            uint32_t b = std::bit_cast<uint32_t>(x);
-            b &= (b << 1) == 0 ? 0u : ~0u;
-            x = std::bit_cast<float>(b);
-        }
+        for (float& x : v.c.v) x += 0.0f;
     return v;
 }
 
@@ -71,8 +68,29 @@ inline bool fold_to_triple(const FoldValue& x, Type t, FoldValue& out) {
 }
 // The value of a numeric template constant (ints and floats broadcast).
 FoldValue const_fold_value(const ConstValue& c);
+
+// The payload of the constant term of a folded numeric value (ints by value, floats
+// broadcast, triples by lane), as Material::const_int, const_float and const_triple
+// intern it; with its hash known, interning it skips the hashing (RuleSet::pconst_hashes).
+struct ConstantLeaf {
+    Type type;
+    int32_t ival;
+    float x, y, z;
+    uint32_t hash() const { return Material::leaf_hash(Op::Const, type, ival, x, y, z); }
+    TermId intern(Material& m, uint32_t hash) const { return m.intern_leaf_hashed(Op::Const, type, ival, x, y, z, hash); }
+};
+inline ConstantLeaf constant_leaf(const FoldValue& c) {
+    switch (c.type) {
+        case Type::Int: return {Type::Int, int(c.v[0]), 0, 0, 0};
+        case Type::Float: return {Type::Float, 0, c.v[0], c.v[0], c.v[0]};
+        default: return {c.type, 0, c.v[0], c.v[1], c.v[2]};
+    }
+}
 // The constant term of a folded numeric value, as the evaluator interns it.
-TermId intern_constant(Material& m, const FoldValue& c);
+inline TermId intern_constant(Material& m, const FoldValue& c) {
+    const ConstantLeaf l = constant_leaf(c);
+    return l.intern(m, l.hash());
+}
 
 // Memoised template values (see TMemo), reused from one rewrite to the next: every
 // entry carries the stamp of the pass or application that computed it, so starting a
@@ -181,19 +199,15 @@ public:
     // of_term into r in place, inline: the rewriter binds every closure argument with it,
     // and a call returning the value went through a temporary on the stack.
     void load_term(TermId t, Val& r) const {
-        const Term& x = m_.term(t);
-        r = Val{};
+        // The term is read before r is written (r may alias nothing of it, but the
+        // compiler cannot know): its type, and its value if it is a numeric constant.
+        const Type type = m_.term(t).type;
+        float v[3] = {0, 0, 0};
+        const bool is_const = m_.const_value(t, v);
         r.id = t;
-        if (x.op != Op::Const || !is_numeric(x.type)) return;
-        // Material::const_value, inline.
-        r.is_const = true;
-        r.c.type = x.type;
-        if (x.type == Type::Int) {
-            r.c.v[0] = r.c.v[1] = r.c.v[2] = static_cast<float>(x.ival);
-        } else {
-            const bool triple = is_triple(x.type);
-            for (int i = 0; i < 3; ++i) r.c.v[i] = x.f[triple ? i : 0];
-        }
+        r.is_const = is_const;
+        r.c.type = is_const ? type : Type::Float;
+        std::copy(v, v + 3, r.c.v);
     }
     // Runs a rule's program (RuleSet::rule_programs) on the slots: its where-bindings
     // go to the slots, its fields to `fields`; false if a guard fails.
@@ -228,8 +242,19 @@ private:
     Val compute(const TNode& t);
     // A Call instruction that the fast folds did not take.
     void run_call(const PInstr& in);
-    // The term of an operand's value.
-    TermId operand_term(uint16_t x);
+    // The term of an operand's value. Inline for the common case, a value that has its
+    // term (a bound argument, a register already interned): the realisation reads every
+    // closure argument through it.
+    TermId operand_term(uint16_t x) {
+        const TermId id = file_[x].id;
+        return id != kNoTerm ? id : new_operand_term(x);
+    }
+    // operand_term of a value that has no term yet (a constant).
+    TermId new_operand_term(uint16_t x);
+    // The term of numeric constant `index` of the rule set (RuleSet::pconsts) when the
+    // constant cache has none yet; kept there for the rest of the rewrite, as a string
+    // constant's is (operand_term reads it).
+    [[gnu::noinline]] TermId new_pconst_term(uint32_t index);
     // The term of a closure argument of a realisation program (a PArg).
     TermId arg_term(uint32_t a) { return a & kPArgConst ? constant(int32_t(a & ~kPArgConst)) : operand_term(uint16_t(a)); }
     Val closure_val(TermId id) const {
@@ -249,7 +274,12 @@ private:
     template <size_t N>
     Val call_n(const TNode& t, const uint32_t* kids);
     // The term of constant `index` of the rule set, kept for the rest of the rewrite.
-    TermId constant(int32_t index);
+    TermId constant(int32_t index) {
+        const TermId c = consts_[index];
+        return c != kNoTerm ? c : new_constant(index);
+    }
+    // constant() when the cache has none yet: interns it and keeps it.
+    TermId new_constant(int32_t index);
     Val call(const TNode& t, const uint32_t* kids);
     Val scale(const uint32_t* kids);
     // The slot a Scale's weight node reads, when it is a slot or the conversion of one.
@@ -265,6 +295,7 @@ private:
     Val* file_;   // the value file: registers first
     Val* slots_;  // its slots
     uint32_t file_slots_;  // the index of the first slot
+    uint32_t file_consts_;  // the index of the first constant
     bool walking_ = false;
     TermId globals_[size_t(GlobalId::Count)];
 };

@@ -98,17 +98,19 @@ public:
     void run() {
         rs_.tprogram.assign(rs_.tnodes.size(), -1);
         rs_.programs.clear();
-        rs_.pcode.clear();
         rs_.pselects.clear();
         rs_.pregisters = 0;
         rs_.pconsts.resize(rs_.consts.size());
+        rs_.pconst_hashes.assign(rs_.consts.size(), 0);
         for (size_t i = 0; i < rs_.consts.size(); ++i) {
             Type ct = rs_.consts[i].type;
             if (ct == Type::Int || ct == Type::Float || is_triple(ct)) {
                 rs_.pconsts[i].is_const = true;
                 rs_.pconsts[i].c = const_fold_value(rs_.consts[i]);
+                rs_.pconst_hashes[i] = constant_leaf(rs_.pconsts[i].c).hash();
             }
         }
+        start_code();
         std::vector<uint32_t> roots;
         for (const Rule& r : rs_.rules) {
             for (auto& w : r.wheres) roots.push_back(w.second);
@@ -157,7 +159,7 @@ private:
         if (rs_.file_size() > 0xffff) {
             rs_.tprogram.assign(rs_.tnodes.size(), -1);
             rs_.programs.clear();
-            rs_.pcode.clear();
+            start_code();
             rs_.pselects.clear();
             rs_.rule_programs.assign(rs_.rules.size(), TProgram{});
             rs_.realise_programs.assign(rs_.states.size(), TProgram{});
@@ -448,15 +450,23 @@ private:
     }
     uint32_t here() const { return uint32_t(rs_.pcode.size()) - begin_; }
     // The program built since begin_, closed by its End (rule_set.h), which is outside
-    // the count and the kMaxCode limit: a jump to the end lands on it.
+    // the count and the kMaxCode limit: a jump to the end lands on it. An empty program
+    // gets one too, so that running it stops at once.
     TProgram seal(uint16_t result) {
         const TProgram p{begin_, here(), result};
-        if (p.count) {
-            PInstr end;
-            end.op = POp::End;
-            rs_.pcode.push_back(end);
-        }
+        push_end();
         return p;
+    }
+    // The code starts with an End: where a program that was never built (TProgram{},
+    // begin 0) starts, so that running one is as safe as running an empty program.
+    void start_code() {
+        rs_.pcode.clear();
+        push_end();
+    }
+    void push_end() {
+        PInstr end;
+        end.op = POp::End;
+        rs_.pcode.push_back(end);
     }
     void push(const PInstr& in) {
         if (rs_.pcode.size() - begin_ >= kMaxCode) failed_ = true;

@@ -5,9 +5,13 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <cfloat>
+#include <cmath>
+#include <filesystem>
 #include <limits>
 #include <vector>
 
+#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include "render/rng.h"
@@ -17,9 +21,11 @@ using namespace cl::render;
 
 namespace {
 
-std::string two_spheres(const std::string& fast, const std::string& reference) {
+// Two spheres with the two materials; texture paths are relative to `root`.
+std::string two_spheres(const std::string& fast, const std::string& reference,
+                        const std::string& root = CL_SHARED_DIR "/reference") {
     return fmt::format(R"({{
-  "root": "{}/reference",
+  "root": "{}",
   "camera": {{"eye": [0, 0, 4], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_x": 30}},
   "film": {{"width": 8, "height": 8, "spp": 1}},
   "environment": {{"type": "constant", "radiance": [1, 1, 1]}},
@@ -27,7 +33,7 @@ std::string two_spheres(const std::string& fast, const std::string& reference) {
     {{"sphere": {{"center": [0, 0, 0], "radius": 1, "segments": 16, "rings": 8}}, "material": {{"expression": "{}"}}}},
     {{"sphere": {{"center": [0, 0, 0], "radius": 1, "segments": 16, "rings": 8}}, "material": {{"expression": "{}"}}}}]
 }})",
-                       CL_SHARED_DIR, fast, reference);
+                       root, fast, reference);
 }
 
 // The block renderer's batched roots (ClosurePlan::evaluate_roots over many points) of
@@ -104,4 +110,65 @@ TEST_CASE("plan texel lookups equal the evaluator's OIIO lookups", "[plan][textu
             CHECK(max_err < 2e-6);
             check_batch_matches_points(w, tris, rng);
         }
+}
+
+// The stores skip the evaluator's scrub only when every texel is finite and bounded
+// (PlanTextures::bounded_): a file with NaN, Inf and huge texels must still give
+// finite root values (NaN -> 0, Inf -> FLT_MAX), in the batched lookups and in
+// shade()'s own; finite texels pass unchanged, inside the image (the four-texel fast
+// path) and at its border.
+TEST_CASE("plan texel lookups still scrub a file with non-finite texels", "[plan][texture]") {
+    constexpr int kW = 4, kH = 4;
+    std::vector<float> texels(kW * kH * 3, 0.5f);
+    const float inf = std::numeric_limits<float>::infinity();
+    texels[3 * (1 * kW + 1) + 0] = std::numeric_limits<float>::quiet_NaN();
+    texels[3 * (1 * kW + 1) + 1] = inf;
+    texels[3 * (2 * kW + 2) + 2] = 3e38f;  // beyond the shortcut's bound, finite
+    texels[3 * (2 * kW + 3) + 2] = 3e38f;
+    const auto dir = std::filesystem::temp_directory_path() / "cl_test_render";
+    std::filesystem::create_directories(dir);
+    const std::string file = (dir / "nonfinite_4x4.exr").string();  // under the scene's root
+    {
+        auto out = OIIO::ImageOutput::create(file);
+        REQUIRE(out);
+        REQUIRE(out->open(file, OIIO::ImageSpec(kW, kH, 3, OIIO::TypeDesc::FLOAT)));
+        REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, texels.data()));
+        out->close();
+    }
+    const std::string expr = "texture(\\\"nonfinite_4x4.exr\\\", u, v, \\\"wrap\\\", \\\"clamp\\\") * diffuse(N)";
+    auto l = cl::test::load_world(
+        cl::test::write_scene("plan_tex_nonfinite.json", two_spheres(expr, expr, dir.string())));
+    INFO(l->diag.format_all());
+    REQUIRE(l->world);
+    const World& w = *l->world;
+    const ClosurePlan& plan = w.plan(0);
+    REQUIRE(plan.reads_texels());
+    const size_t stride = plan.root_floats();
+    REQUIRE(stride == 3);
+    // Texel (x, y)'s centre is (u, v) = ((x + 0.5) / W, (y + 0.5) / H); between the
+    // centres of (1, 1) and (2, 2) a lookup reads the NaN and Inf texels, halfway
+    // between (2, 2) and (3, 2) the two huge ones; the last two read 0.5 texels only,
+    // inside the image and on its last row (clamped).
+    std::vector<ShadingPoint> points(4);
+    points[0].u = 1.75f / kW, points[0].v = 1.75f / kH;
+    points[1].u = 3.0f / kW, points[1].v = 2.5f / kH;
+    points[2].u = 0.75f / kW, points[2].v = 2.75f / kH;
+    points[3].u = 1.5f / kW, points[3].v = 3.75f / kH;
+    std::vector<const ShadingPoint*> ptrs;
+    for (const ShadingPoint& sp : points) ptrs.push_back(&sp);
+    ShadeScratch scratch;
+    std::vector<float> roots(stride * points.size(), -1.0f);
+    plan.evaluate_roots(ptrs.data(), ptrs.size(), scratch, roots.data());
+    for (float r : roots) CHECK(std::isfinite(r));
+    CHECK(roots[0] == 0.0f);            // NaN scrubbed
+    CHECK(roots[1] == FLT_MAX);         // Inf scrubbed
+    CHECK(roots[3 + 2] == 3e38f);
+    for (size_t i = 6; i < 12; ++i) CHECK(roots[i] == 0.5f);
+    // shade() without batched roots looks them up itself, with the same scrub.
+    const size_t before = plan.nonfinite_count();
+    Bsdf bsdf;
+    points[0].N = points[0].Ng = Vec3(0, 0, 1);
+    points[0].I = Vec3(0, 0, -1);
+    plan.shade(points[0], scratch, bsdf);
+    CHECK(plan.nonfinite_count() == before);  // the evaluator's contract: no NaN reached the plan
 }
