@@ -71,9 +71,10 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/bsdf.cpp ${CMAKE_SOUR
   ${CMAKE_SOURCE_DIR}/src/render/environment.cpp ${CMAKE_SOURCE_DIR}/src/render/distribution.cpp
   PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # The same for the integrator and the plan's shading, where a lone diffuse lobe's
-# eval and sample (bsdf.h), the shading frame and the light sample are inline.
+# eval and sample (bsdf.h), the shading frame and the light sample are inline, and for
+# the world's shading point and area-light point (their normal's normalize).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/integrator.cpp ${CMAKE_SOURCE_DIR}/src/render/closure_plan.cpp
-  PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+  ${CMAKE_SOURCE_DIR}/src/render/world.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 cl_stage(cl_bake bake cl_eval tinyobjloader::tinyobjloader)
 cl_stage(cl_metrics metrics)
 cl_stage(cl_pipeline pipeline cl_core nlohmann_json::nlohmann_json TBB::tbb xxhash)

@@ -6,17 +6,13 @@
 
 namespace cl::render {
 
-void Bsdf::add(const Frame& frame, const LobeModel& model, Rgb weight) {
+Rgb Bsdf::accepted_weight(Rgb weight) {
     for (int c = 0; c < 3; ++c)
         if (!(weight[c] > 0)) weight[c] = 0.0f;  // negative or NaN
-    weight = saturate(weight);
-    if (is_black(weight)) return;
-    if (count_ == kMaxLobes) {
-        ++dropped;
-        return;
-    }
-    Entry& e = entries_[count_++];
-    e.lobe.frame = frame;
+    return saturate(weight);
+}
+
+void Bsdf::fill(Entry& e, const LobeModel& model, Rgb weight) {
     e.weight = weight;
     // One visit copies the model (its own size, not the variant's: nothing for diffuse)
     // and reads what the entry records of it.
@@ -27,6 +23,26 @@ void Bsdf::add(const Frame& frame, const LobeModel& model, Rgb weight) {
     e.delta = t.delta;
     e.pass_through = t.pass_through;
     e.side = t.side;
+}
+
+void Bsdf::add(const Frame& frame, const LobeModel& model, Rgb weight) {
+    weight = accepted_weight(weight);
+    if (is_black(weight)) return;
+    if (count_ == kMaxLobes) {
+        ++dropped;
+        return;
+    }
+    Entry& e = entries_[count_++];
+    e.lobe.frame = frame;
+    fill(e, model, weight);
+}
+
+std::optional<Bsdf::Prepared> Bsdf::prepare_lobe(const LobeModel& model, Rgb weight) {
+    weight = accepted_weight(weight);
+    if (is_black(weight)) return std::nullopt;
+    Prepared p;
+    fill(p.entry, model, weight);
+    return p;
 }
 
 // Conservative: a model not listed here is taken to scatter from any direction, which

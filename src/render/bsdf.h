@@ -9,6 +9,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <variant>
 
 #include "render/lobe.h"
@@ -37,6 +38,12 @@ public:
     void add(const Lobe& lobe, Rgb weight) { add(lobe.frame, lobe.model, weight); }
     // The same, built in place from its frame and model (no temporary Lobe).
     void add(const Frame& frame, const LobeModel& model, Rgb weight);
+    // A model and weight as add() would record them, made once where they are the same
+    // at every hit (a fixed plan's lobes); adding it is then a copy and the frame, the
+    // same entry bit for bit. nullopt where add() would add nothing (a black weight).
+    class Prepared;
+    static std::optional<Prepared> prepare_lobe(const LobeModel& model, Rgb weight);
+    void add(const Frame& frame, const Prepared& lobe);
     size_t size() const { return count_; }
     const Lobe& lobe(size_t i) const { return entries_[i].lobe; }
     Rgb& weight(size_t i) { return entries_[i].weight; }
@@ -83,6 +90,10 @@ private:
         bool pass_through = false;
         Side side = Side::Any;
     };
+    // add()'s weight: negative and NaN channels 0, overflow saturated.
+    static Rgb accepted_weight(Rgb weight);
+    // Everything add() records in an entry but the frame.
+    static void fill(Entry& e, const LobeModel& model, Rgb weight);
     // What add() records of a model, from one visit: delta, pass-through, side.
     struct Traits {
         bool delta, pass_through;
@@ -165,5 +176,20 @@ private:
     float total_select_ = 0, smooth_prob_ = 0;
     size_t smooth_count_ = 0;  // non-delta lobes
 };
+
+class Bsdf::Prepared {
+    friend class Bsdf;
+    Entry entry;
+};
+
+inline void Bsdf::add(const Frame& frame, const Prepared& lobe) {
+    if (count_ == kMaxLobes) {
+        ++dropped;
+        return;
+    }
+    Entry& e = entries_[count_++];
+    e = lobe.entry;
+    e.lobe.frame = frame;
+}
 
 }  // namespace cl::render

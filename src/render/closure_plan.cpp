@@ -271,7 +271,7 @@ void ClosurePlan::shade(const ShadingPoint& sp, ShadeScratch& scratch, Bsdf& bsd
         bsdf.emission = p.fixed_emission;
         if (!p.fixed_lobes.empty()) {
             const Frame frame = Impl::shading_frame(sp.N);
-            for (const Impl::FixedLobe& l : p.fixed_lobes) bsdf.add(frame, l.model, l.weight);
+            for (const Bsdf::Prepared& l : p.fixed_lobes) bsdf.add(frame, l);
         }
         bsdf.prepare(-sp.I);
         return;

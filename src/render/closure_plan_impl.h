@@ -172,12 +172,9 @@ struct ClosurePlan::Impl {
     // A flat plan with no evaluator program and constant item weights gives the same
     // lobes, weights and emission at every hit: only the frame follows N. Its lobes and
     // emission are computed once (as walk_flat would, bit for bit), so a hit only
-    // frames them, and a light sample reads the emission without shading.
-    struct FixedLobe {
-        LobeModel model;
-        Rgb weight;
-    };
-    std::vector<FixedLobe> fixed_lobes;
+    // frames them (each lobe's Bsdf entry is prepared too: a copy per hit, not add()'s
+    // checks and model dispatch), and a light sample reads the emission without shading.
+    std::vector<Bsdf::Prepared> fixed_lobes;
     Rgb fixed_emission{0.0f};
     bool fixed = false;
     void build_fixed();

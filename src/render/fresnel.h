@@ -78,6 +78,15 @@ inline Rgb fresnel_conductor(float c, Rgb eta, Rgb k) {
     return {r[0], r[1], r[2]};
 }
 
+// Whether fresnel_conductor(c, eta, k) is exactly 1 for every c: eta = 0 and k = 1 in
+// each channel. Then t1 = -(1 + s2), sqrt(t1 t1) = |t1| exactly (binary floating
+// point), so a = 0, rs_num = rs_den and rp_half = rp_den, with den near 2 (no FTZ
+// effect): the quotient is den / den = 1. Checked for all 2^32 cosines, FTZ/DAZ on and
+// off (tests/render/test_conductor_unit.cpp checks [0.5, 1] and the extremes).
+inline bool conductor_is_unit(Rgb eta, Rgb k) {
+    return eta.x == 0 && eta.y == 0 && eta.z == 0 && k.x == 1 && k.y == 1 && k.z == 1;
+}
+
 // MaterialX generalized_schlick: F = f0 + (f90 - f0) (1 - c)^exponent.
 inline Rgb fresnel_schlick(float c, Rgb f0, Rgb f90, float exponent) {
     float m = std::pow(clamp01(1.0f - std::fabs(c)), std::max(exponent, 0.0f));

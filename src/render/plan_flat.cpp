@@ -69,7 +69,9 @@ void ClosurePlan::Impl::build_fixed() {
         if (f.has_weight) w = w * nonneg_rgb(Vec3(f.weight.c[0], f.weight.c[1], f.weight.c[2]));
         if (is_black(w)) continue;
         fixed_emission += w * f.emission;
-        if (f.has_lobe) fixed_lobes.push_back(FixedLobe{f.model, w * f.factor});
+        if (!f.has_lobe) continue;
+        std::optional<Bsdf::Prepared> lobe = Bsdf::prepare_lobe(f.model, w * f.factor);
+        if (lobe) fixed_lobes.push_back(*lobe);
     }
     fixed = true;
 }

@@ -118,9 +118,12 @@ void ClosurePlan::Impl::add_closure(const ClosureItem& ci, Rgb w, bool in_top, c
         case Model::Conductor: {
             // conductor_bsdf(N, U, rx, ry, ior, extinction, dist)
             FresnelParams fr;
-            fr.mode = FresnelMode::Conductor;
             fr.cond_eta = rgb(4);
             fr.cond_k = rgb(5);
+            // eta = 0, k = 1 (a perfect mirror) gives exactly F = 1 at every cosine, FTZ
+            // or not (fresnel.h, test_conductor_unit.cpp): mode One skips that arithmetic per
+            // sample with the same bits.
+            fr.mode = conductor_is_unit(fr.cond_eta, fr.cond_k) ? FresnelMode::One : FresnelMode::Conductor;
             b.add(microfacet(0, ci.dist, fr, true, false), w);
             break;
         }

@@ -82,7 +82,8 @@ struct Val {
 // the bank in the top two bits, the index in the others. Once built, every operand is
 // relocated to one flat index into the evaluator's value file, which holds the
 // registers, then the slots, then the constants (RuleSet::file_slots/file_consts), so
-// that reading one costs one indexed load instead of a bank look-up.
+// that reading one costs one indexed load instead of a bank look-up; it is stored as
+// that index's offset (value_file.h), so the load needs no multiply.
 constexpr uint16_t kOperandRegister = 0, kOperandSlot = 1, kOperandConst = 2;
 constexpr uint16_t kOperandIndexBits = 14;
 constexpr uint16_t operand(uint16_t bank, uint32_t index) { return uint16_t((bank << kOperandIndexBits) | index); }
@@ -107,7 +108,8 @@ enum class POp : uint8_t {
     StoreSlot,   // where-binding: slot a = src[0], canonical (n = 1: src[0] is a slot,
                  // canonical already)
     Guard,       // ends the program as failed unless src[0] passes (a: 1 for `maybe`)
-    StoreField,  // field a of the result = src[0], canonical (n as for StoreSlot)
+    StoreField,  // field a of the result = src[0], canonical (n as for StoreSlot); once
+                 // built, a of both is an offset (value_file.h) into the slots or fields
     // Only in a normal form's realisation program (RuleSet::realise_programs), which
     // builds its closures in the walk's order (template_program.cpp):
     Term,           // dst = closure argument a (a PArg) with its term made
@@ -124,7 +126,8 @@ enum class POp : uint8_t {
     // stops on it instead of testing for the end per step, so running any program is safe.
     End,
 };
-// dst is a register; src are operands (Branch: src[1] is an index into pselects).
+// dst is a register; src are operands (Branch: src[1] is an index into pselects); once
+// built, both are file offsets (value_file.h).
 
 // An argument of a realisation's closure (POp::Closure, POp::Term): an operand, or with
 // kPArgConst the index of a non-numeric constant of RuleSet::consts (a string), whose

@@ -86,8 +86,8 @@ TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, 
       nprograms_(rs.tprogram.size()),
       file_(memo.file(rs)),
       slots_(file_ + rs.file_slots()),
-      file_slots_(rs.file_slots()),
-      file_consts_(rs.file_consts()) {
+      file_slots_(file_offset(rs.file_slots())),
+      file_consts_(file_offset(rs.file_consts())) {
     std::fill(std::begin(globals_), std::end(globals_), kNoTerm);
 }
 
@@ -100,7 +100,7 @@ template <size_t N, bool Triple, class F>
 inline bool fold_lanes(const PInstr& in, const Val* file, Val& d, F f) {
     const Val* a[N];
     for (size_t i = 0; i < N; ++i) {
-        a[i] = &file[in.src[i]];
+        a[i] = &file_at(file, in.src[i]);
         if (!a[i]->is_const) return false;
     }
     const Type t = in.type;
@@ -149,7 +149,7 @@ inline bool fold_luminance(const Val& a, Val& d) {
 // builds it (its condition, computed again, finds the terms the program built).
 Val TemplateEval::run(const TProgram& p) {
     exec(p, nullptr);
-    return file_[p.result];
+    return file_at(file_, p.result);
 }
 
 // The instructions in POp order, for the dispatch table of exec (checked below).
@@ -187,10 +187,11 @@ bool TemplateEval::exec(const TProgram& p, Val* fields) {
 #undef CL_POP_LABEL
     };
     const PInstr* const code = rs_.pcode.data() + p.begin;
-    // Registers come first in the value file: a register's operand is its index.
+    // Registers come first in the value file: a register's operand is its offset.
     Val* const r = file_;
     Val* const slots = slots_;
-    auto opnd = [r](uint16_t x) -> const Val& { return r[x]; };
+    auto opnd = [r](uint16_t x) -> const Val& { return file_at(r, x); };
+    auto dst = [r](const PInstr* in) -> Val& { return file_at(r, in->dst); };
     // The instruction running; CL_DISPATCH goes on to the next one, CL_JUMP to
     // instruction `to` of the program.
     const PInstr* in = code;
@@ -209,13 +210,13 @@ bool TemplateEval::exec(const TProgram& p, Val* fields) {
 
 op_Option: {
     float f[3] = {float(option_values_[in->a]), 0, 0};
-    r[in->dst] = const_val(Type::Float, f);
+    dst(in) = const_val(Type::Float, f);
     CL_DISPATCH();
 }
 op_Global: {
     TermId& g = globals_[in->a];
     if (g == kNoTerm) g = m_.global(GlobalId(in->a));
-    r[in->dst] = of_term(g);
+    dst(in) = of_term(g);
     CL_DISPATCH();
 }
 op_Call:
@@ -226,10 +227,10 @@ op_Call:
 // arity called the kernels indirectly, once per lane).
 #define CL_FOLD(OP, N, KERNEL)                                                                    \
     op_##OP:                                                                                      \
-    if (!fold_lanes<N, false>(*in, r, r[in->dst], [](auto... x) { return KERNEL(x...); })) run_call(*in); \
+    if (!fold_lanes<N, false>(*in, r, dst(in), [](auto... x) { return KERNEL(x...); })) run_call(*in); \
     CL_DISPATCH();                                                                                \
     op_##OP##T:                                                                                   \
-    if (!fold_lanes<N, true>(*in, r, r[in->dst], [](auto... x) { return KERNEL(x...); })) run_call(*in);  \
+    if (!fold_lanes<N, true>(*in, r, dst(in), [](auto... x) { return KERNEL(x...); })) run_call(*in);  \
     CL_DISPATCH();
     CL_FOLD(Add, 2, k::add)
     CL_FOLD(Sub, 2, k::sub)
@@ -244,12 +245,12 @@ op_Call:
     CL_FOLD(Mix, 3, k::mix)
 #undef CL_FOLD
 op_Luminance:
-    if (!fold_luminance(opnd(in->src[0]), r[in->dst])) run_call(*in);
+    if (!fold_luminance(opnd(in->src[0]), dst(in))) run_call(*in);
     CL_DISPATCH();
 op_Convert: {
     const Val& x = opnd(in->src[0]);
     if (x.is_const ? x.c.type == in->type : m_.term(x.id).type == in->type) {
-        r[in->dst] = x;
+        dst(in) = x;
         CL_DISPATCH();
     }
     if (x.is_const) {
@@ -257,17 +258,17 @@ op_Convert: {
         v.is_const = true;
         if (is_triple(in->type) && x.c.type != Type::String ? fold_to_triple(x.c, in->type, v.c)
                                                             : fold_convert(x.c, in->type, v.c)) {
-            r[in->dst] = v;
+            dst(in) = v;
             CL_DISPATCH();
         }
     }
     TermId id = operand_term(in->src[0]);
-    r[in->dst] = of_term(m_.convert(id, in->type));
+    dst(in) = of_term(m_.convert(id, in->type));
     CL_DISPATCH();
 }
 op_Same: {
     float f[3] = {same_value(opnd(in->src[0]), opnd(in->src[1])) ? 1.0f : 0.0f, 0, 0};
-    r[in->dst] = const_val(Type::Int, f);
+    dst(in) = const_val(Type::Int, f);
     CL_DISPATCH();
 }
 op_Branch: {
@@ -277,7 +278,7 @@ op_Branch: {
         // select), it does; the program goes on after it.
         const PSelect& sel = rs_.pselects[in->src[1]];
         walking_ = true;
-        r[in->dst] = compute(rs_.tnodes[sel.node]);
+        dst(in) = compute(rs_.tnodes[sel.node]);
         walking_ = false;
         CL_JUMP(sel.end);
     }
@@ -287,19 +288,19 @@ op_Branch: {
 op_Jump:
     CL_JUMP(in->a);
 op_Move:
-    r[in->dst] = opnd(in->src[0]);
+    dst(in) = opnd(in->src[0]);
     CL_DISPATCH();
 op_Walk:
     // The registers are in use: the pure parts below are walked too.
     walking_ = true;
-    r[in->dst] = val(uint32_t(in->a));
+    dst(in) = val(uint32_t(in->a));
     walking_ = false;
     CL_DISPATCH();
 // A slot's value is canonical already (bound from the arena, a field or a
 // where-binding): only computed values need their zeros cleared.
 op_StoreSlot: {
     const Val& v = opnd(in->src[0]);
-    slots[in->a] = in->n ? v : canonical(v);
+    file_at(slots, uint16_t(in->a)) = in->n ? v : canonical(v);
     CL_DISPATCH();
 }
 op_Guard: {
@@ -309,46 +310,46 @@ op_Guard: {
 }
 op_StoreField: {
     const Val& v = opnd(in->src[0]);
-    fields[in->a] = in->n ? v : canonical(v);
+    file_at(fields, uint16_t(in->a)) = in->n ? v : canonical(v);
     CL_DISPATCH();
 }
 // The realisation's closures: the walk's compute(), on registers.
 op_Term:
-    r[in->dst] = closure_val(arg_term(uint32_t(in->a)));
+    dst(in) = closure_val(arg_term(uint32_t(in->a)));
     CL_DISPATCH();
 op_Closure: {
     TermId a[kMaxArgs];
     const uint32_t* args = rs_.pargs.data() + (uint32_t(in->src[0]) | uint32_t(in->src[1]) << 16);
     for (uint8_t i = 0; i < in->n; ++i) a[i] = arg_term(args[i]);
-    r[in->dst] = closure_val(m_.closure(uint32_t(in->a), std::span<const TermId>(a, in->n)));
+    dst(in) = closure_val(m_.closure(uint32_t(in->a), std::span<const TermId>(a, in->n)));
     CL_DISPATCH();
 }
 op_ScaleBegin: {
     // As scale(): a weight of 0 drops the closure, 1 keeps it unscaled.
     const Val& w = opnd(in->src[0]);
     if (const_zero(w)) {
-        r[in->dst] = closure_val(m_.null_closure());
+        dst(in) = closure_val(m_.null_closure());
         CL_JUMP(in->a);
     }
-    r[in->dst] = closure_val(const_one(w) ? kNoTerm : operand_term(in->src[0]));
+    dst(in) = closure_val(const_one(w) ? kNoTerm : operand_term(in->src[0]));
     CL_DISPATCH();
 }
 op_ScaleEnd: {
-    Val& s = r[in->dst];
+    Val& s = dst(in);
     const TermId c = opnd(in->src[0]).id;
     s = closure_val(s.id == kNoTerm ? c : m_.scale(s.id, c));
     CL_DISPATCH();
 }
 op_AddClosures: {
     const TermId a = opnd(in->src[0]).id, b = opnd(in->src[1]).id;
-    r[in->dst] = closure_val(add_closures(a, b));
+    dst(in) = closure_val(add_closures(a, b));
     CL_DISPATCH();
 }
 op_LayerClosures:
-    r[in->dst] = closure_val(m_.layer(opnd(in->src[0]).id, opnd(in->src[1]).id));
+    dst(in) = closure_val(m_.layer(opnd(in->src[0]).id, opnd(in->src[1]).id));
     CL_DISPATCH();
 op_NullClosure:
-    r[in->dst] = closure_val(m_.null_closure());
+    dst(in) = closure_val(m_.null_closure());
     CL_DISPATCH();
 op_End:
     return true;
@@ -357,18 +358,6 @@ op_End:
 #undef CL_GO
 }
 #undef CL_POPS
-
-TermId TemplateEval::new_operand_term(uint16_t x) {
-    // A register keeps its term, as the memo keeps a node's; slots and constants are
-    // read-only here, and interning them again finds the same term.
-    Val& v = file_[x];
-    if (x < file_slots_) return v.id = term(v);
-    if (x < file_consts_) return term(v);
-    // A constant of the rule set: its term is kept for the rest of the rewrite.
-    const uint32_t index = x - file_consts_;
-    const TermId c = consts_[index];
-    return c != kNoTerm ? c : new_pconst_term(index);
-}
 
 TermId TemplateEval::new_pconst_term(uint32_t index) {
     memo_.consts_set().push_back(index);
@@ -380,7 +369,7 @@ void TemplateEval::run_call(const PInstr& in) {
     bool all_const = true;
     FoldValue a[3];
     for (size_t i = 0; i < n; ++i) {
-        const Val& x = file_[in.src[i]];
+        const Val& x = file_at(file_, in.src[i]);
         all_const = all_const && x.is_const;
         a[i] = x.c;
     }
@@ -389,13 +378,13 @@ void TemplateEval::run_call(const PInstr& in) {
         Val v;
         v.is_const = true;
         if (fold_call(fn, in.type, std::span<const FoldValue>(a, n), v.c)) {
-            file_[in.dst] = v;
+            file_at(file_, in.dst) = v;
             return;
         }
     }
     TermId ids[3];
     for (size_t i = 0; i < n; ++i) ids[i] = operand_term(in.src[i]);
-    file_[in.dst] = make_call(fn, in.type, ids, n);
+    file_at(file_, in.dst) = make_call(fn, in.type, ids, n);
 }
 
 Val TemplateEval::make_call(Fn fn, Type t, const TermId* ids, size_t n) {

@@ -23,6 +23,7 @@
 #include "algebra/fold.h"
 #include "algebra/material.h"
 #include "rewrite/rule_set.h"
+#include "rewrite/value_file.h"
 
 namespace cl::rw {
 
@@ -246,11 +247,23 @@ private:
     // term (a bound argument, a register already interned): the realisation reads every
     // closure argument through it.
     TermId operand_term(uint16_t x) {
-        const TermId id = file_[x].id;
+        const TermId id = file_at(file_, x).id;
         return id != kNoTerm ? id : new_operand_term(x);
     }
-    // operand_term of a value that has no term yet (a constant).
-    TermId new_operand_term(uint16_t x);
+    // operand_term of a value that has no term yet (a constant). Inline too: most misses
+    // are rule-set constants whose term this rewrite has already made (out of line, the
+    // call cost more than the lookup).
+    TermId new_operand_term(uint16_t x) {
+        // A register keeps its term, as the memo keeps a node's; slots and constants are
+        // read-only here, and interning them again finds the same term.
+        Val& v = file_at(file_, x);
+        if (x < file_slots_) return v.id = term(v);
+        if (x < file_consts_) return term(v);
+        // A constant of the rule set: its term is kept for the rest of the rewrite.
+        const uint32_t index = file_index(uint16_t(x - file_consts_));
+        const TermId c = consts_[index];
+        return c != kNoTerm ? c : new_pconst_term(index);
+    }
     // The term of numeric constant `index` of the rule set (RuleSet::pconsts) when the
     // constant cache has none yet; kept there for the rest of the rewrite, as a string
     // constant's is (operand_term reads it).
@@ -294,8 +307,8 @@ private:
     size_t nprograms_;
     Val* file_;   // the value file: registers first
     Val* slots_;  // its slots
-    uint32_t file_slots_;  // the index of the first slot
-    uint32_t file_consts_;  // the index of the first constant
+    uint32_t file_slots_;  // the operand (value_file.h) of the first slot
+    uint32_t file_consts_;  // the operand of the first constant
     bool walking_ = false;
     TermId globals_[size_t(GlobalId::Count)];
 };

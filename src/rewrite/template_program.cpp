@@ -19,6 +19,7 @@
 
 #include "rewrite/compiler.h"
 #include "rewrite/template_eval.h"
+#include "rewrite/value_file.h"
 
 namespace cl::rw::detail {
 
@@ -150,13 +151,14 @@ public:
 private:
     static constexpr uint16_t kNone = 0xffff;
 
-    // Rewrites every operand from (bank, index) to its flat index in the value file
-    // (rule_set.h) and gives the rule set's programs a new identity. If the file would
-    // not fit 16-bit operands, the rule set keeps no programs: the walk does it all.
+    // Rewrites every operand from (bank, index), and every dst from its register, to
+    // its offset in the value file (value_file.h), and gives the rule set's programs a
+    // new identity. If the file would not fit 16-bit offsets, the rule set keeps no
+    // programs: the walk does it all.
     void relocate() {
         static std::atomic<uint64_t> next_id{1};
         const uint32_t slots = rs_.file_slots(), consts = rs_.file_consts();
-        if (rs_.file_size() > 0xffff) {
+        if (!file_fits(rs_.file_size())) {
             rs_.tprogram.assign(rs_.tnodes.size(), -1);
             rs_.programs.clear();
             start_code();
@@ -169,16 +171,18 @@ private:
         }
         auto flat = [&](uint16_t x) {
             const uint32_t bank = x >> kOperandIndexBits, i = x & ((1u << kOperandIndexBits) - 1);
-            return uint16_t(bank == kOperandRegister ? i : bank == kOperandSlot ? slots + i : consts + i);
+            return file_offset(bank == kOperandRegister ? i : bank == kOperandSlot ? slots + i : consts + i);
         };
         auto flat_arg = [&](uint32_t a) { return a & kPArgConst ? a : flat(uint16_t(a)); };
         for (PInstr& in : rs_.pcode) {
+            in.dst = file_offset(in.dst);  // a register (0, unused, where there is none)
             switch (in.op) {
                 case POp::Option: case POp::Global: case POp::Jump: case POp::Walk: case POp::End: break;
                 case POp::Branch: in.src[0] = flat(in.src[0]); break;  // src[1]: a select
                 case POp::StoreSlot: case POp::StoreField:
                     in.n = (in.src[0] >> kOperandIndexBits) == kOperandSlot;
                     in.src[0] = flat(in.src[0]);
+                    in.a = file_offset(uint32_t(in.a));  // into the slots or the fields
                     break;
                 case POp::Convert: case POp::Move: case POp::Guard: in.src[0] = flat(in.src[0]); break;
                 case POp::Same: case POp::AddClosures: case POp::LayerClosures:

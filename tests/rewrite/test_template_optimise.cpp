@@ -13,6 +13,7 @@
 
 #include "fast_path_check.h"
 #include "rewrite/template_eval.h"
+#include "rewrite/value_file.h"
 
 using namespace cl;
 using namespace cl::rw;
@@ -183,7 +184,7 @@ TEST_CASE("template programs build what the walk builds, also on varying values"
             for (uint32_t i = 0; i < p.count; ++i) {
                 const PInstr& in = fast->pcode[p.begin + i];
                 if (in.op == POp::Branch || in.op == POp::Jump) REQUIRE(uint32_t(in.a) <= p.count);
-                REQUIRE(in.dst < fast->pregisters);
+                REQUIRE(file_index(in.dst) < fast->pregisters);
             }
         }
         require_same_rewrites(inputs, *fast, *plain, default_and({{"merge_normals", 0.0}}), name);

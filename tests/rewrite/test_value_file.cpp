@@ -1,5 +1,5 @@
 // The value file of the rule programs (rule_set.h, TemplateMemo::file): operands are
-// relocated to flat indices at load time, and a thread's files serve rule sets that
+// relocated to offsets of flat indices (value_file.h) at load time, and a thread's files serve rule sets that
 // alternate. Checked against the walk of the rule sets as written, term for term.
 #include <catch2/catch.hpp>
 
@@ -10,6 +10,7 @@
 
 #include "fast_path_check.h"
 #include "rewrite/template_eval.h"
+#include "rewrite/value_file.h"
 
 using namespace cl;
 using namespace cl::rw;
@@ -62,26 +63,38 @@ TEST_CASE("program operands index the value file: registers, then slots, then co
         REQUIRE(rs->file_slots() == rs->pregisters);
         REQUIRE(rs->file_consts() == rs->pregisters + rs->pslots);
         REQUIRE(rs->file_size() == rs->file_consts() + rs->pconsts.size());
-        REQUIRE(rs->file_size() <= 0xffff);
+        REQUIRE(file_fits(rs->file_size()));
         for (const NormalForm& nf : rs->states) CHECK(nf.fields.size() <= rs->pslots);
         for (const Rule& r : rs->rules) CHECK(r.nslots <= rs->pslots);
-        size_t slots = 0, consts = 0, stores = 0;
+        size_t slots = 0, consts = 0, stores = 0, most_fields = 0;
+        for (const NormalForm& nf : rs->states) most_fields = std::max(most_fields, nf.fields.size());
+        // Every operand, dst and stored slot or field is a whole value's offset.
+        auto index = [](uint32_t offset) {
+            REQUIRE(offset % kValWords == 0);
+            return file_index(uint16_t(offset));
+        };
         for (const PInstr& in : rs->pcode) {
-            REQUIRE(in.dst < std::max<uint32_t>(rs->pregisters, 1));
+            REQUIRE(index(in.dst) < std::max<uint32_t>(rs->pregisters, 1));
             for (uint16_t x : operands(*rs, in)) {
-                REQUIRE(x < rs->file_size());
-                slots += x >= rs->file_slots() && x < rs->file_consts();
-                consts += x >= rs->file_consts();
+                const uint32_t i = index(x);
+                REQUIRE(i < rs->file_size());
+                slots += i >= rs->file_slots() && i < rs->file_consts();
+                consts += i >= rs->file_consts();
             }
             if (in.op == POp::StoreSlot || in.op == POp::StoreField) {
                 // n marks a slot operand, whose value is canonical already.
-                const bool slot = in.src[0] >= rs->file_slots() && in.src[0] < rs->file_consts();
+                const uint32_t i = index(in.src[0]);
+                const bool slot = i >= rs->file_slots() && i < rs->file_consts();
                 REQUIRE(in.n == (slot ? 1 : 0));
+                REQUIRE(in.a >= 0);
+                const uint32_t at = index(uint32_t(in.a));
+                if (in.op == POp::StoreSlot) REQUIRE(at < rs->pslots);
+                else REQUIRE(at < most_fields);
                 ++stores;
             }
         }
-        for (const TProgram& p : rs->programs) REQUIRE(p.result < rs->file_size());
-        for (const TProgram& p : rs->realise_programs) REQUIRE(p.result < rs->file_size());
+        for (const TProgram& p : rs->programs) REQUIRE(index(p.result) < rs->file_size());
+        for (const TProgram& p : rs->realise_programs) REQUIRE(index(p.result) < rs->file_size());
         CHECK(slots > 0);
         CHECK(consts > 0);
         CHECK(stores > 0);
@@ -156,4 +169,19 @@ TEST_CASE("the evaluator reads a constant term's value as Material::const_value 
         for (int l = 0; l < 3; ++l) REQUIRE(std::bit_cast<uint32_t>(v.c.v[l]) == std::bit_cast<uint32_t>(want[l]));
     }
     CHECK(numeric == terms.size() - 3);  // not the string, the global or the closure
+}
+
+TEST_CASE("a file offset reads the value at its index, and 16-bit offsets reach 0xffff / 3 values") {
+    STATIC_REQUIRE(sizeof(Val) == kValWords * kFileWord);
+    std::vector<Val> file(0xffff / kValWords);
+    for (size_t i = 0; i < file.size(); ++i) file[i].id = TermId(i);
+    for (uint32_t i = 0; i < file.size(); ++i) {
+        const uint16_t x = file_offset(i);
+        REQUIRE(file_index(x) == i);
+        REQUIRE(&file_at(file.data(), x) == &file[i]);
+        REQUIRE(file_at(static_cast<const Val*>(file.data()), x).id == TermId(i));
+    }
+    CHECK(file_offset(3) == 9);
+    CHECK(file_fits(file.size()));
+    CHECK(!file_fits(file.size() + 1));
 }
