@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "algebra/fold.h"
+#include "algebra/signed_zero.h"
 
 namespace cl {
 
@@ -105,11 +106,6 @@ template <class Table, class Same>
         if (id == kNoTerm || (table[slot].hash == h && same(id))) return id;
     }
 }
-
-// x with -0 as +0: -0 and +0 are the same constant, and hash-consing compares bits.
-// An addition of +0 does it in one instruction (-0 + +0 = +0, every other value is
-// kept), where a compare and a select per lane cost six.
-inline float without_minus_zero(float x) { return x + 0.0f; }
 
 // The fields hash-consing compares besides the children (floats by bits: -0 is
 // already folded into +0 by the callers).

@@ -22,6 +22,7 @@
 
 #include "algebra/fold.h"
 #include "algebra/material.h"
+#include "algebra/signed_zero.h"
 #include "rewrite/rule_set.h"
 #include "rewrite/value_file.h"
 
@@ -30,10 +31,8 @@ namespace cl::rw {
 // A value as a slot or field keeps it: the arena does not tell -0 from +0, so
 // neither may the bindings (a sign of zero would otherwise leak across rules).
 inline Val canonical(Val v) {
-    // -0 + +0 = +0, and every other value is kept: one addition per lane, where a mask
-    // of the zero's sign bit cost three instructions and two moves.
     if (v.is_const)
-        for (float& x : v.c.v) x += 0.0f;
+        for (float& x : v.c.v) x = without_minus_zero(x);
     return v;
 }
 

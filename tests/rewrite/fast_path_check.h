@@ -19,6 +19,9 @@
 
 namespace cl::rw::test {
 
+// The targets whose rule sets ship in rules/.
+inline constexpr const char* kShippedTargets[] = {"diffuse", "glossy_diffuse", "metallic_roughness"};
+
 // A shipped rule set, loaded, optimised and checked.
 inline std::unique_ptr<RuleSet> shipped_rule_set(const std::string& name, SourceManager& sm, Diagnostics& diag) {
     auto rs = load_rule_set(rules_path_for_target(name), sm, diag);

@@ -78,7 +78,7 @@ TEST_CASE("intern_constant and ConstantLeaf give the builders' terms") {
 TEST_CASE("the rule sets' constant hashes are those of their terms") {
     SourceManager sm;
     Diagnostics diag(sm);
-    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+    for (const char* name : kShippedTargets) {
         INFO(name);
         auto rs = shipped_rule_set(name, sm, diag);
         REQUIRE(rs->pconst_hashes.size() == rs->consts.size());

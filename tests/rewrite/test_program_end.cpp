@@ -78,7 +78,7 @@ rule layer: layer(D(a1, r1), D(a2, _)) -> D(a1 + a2, r1);
 TEST_CASE("every template program is closed by one End instruction") {
     SourceManager sm;
     Diagnostics diag(sm);
-    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+    for (const char* name : kShippedTargets) {
         INFO(name);
         auto rs = shipped_rule_set(name, sm, diag);
         require_all_closed(*rs);

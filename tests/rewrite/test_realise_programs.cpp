@@ -33,7 +33,7 @@ TEST_CASE("realisation programs build the arena of the template walk, term for t
     SourceManager sm;
     Diagnostics diag(sm);
     auto inputs = load_inputs(true, kExprs, sm, diag);
-    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+    for (const char* name : kShippedTargets) {
         auto fast = shipped_rule_set(name, sm, diag);
         // Every normal form that builds a closure has a program.
         for (size_t s = 0; s < fast->states.size(); ++s) {

@@ -32,7 +32,7 @@ TEST_CASE("realisation shortcuts build the arena of the general paths, term for 
                                "microfacet(\"ggx\", N, vector(0), 0.3, 0.3, 1.5, 0) + 0 * diffuse(N)"},
                               sm, diag);
     size_t skipped = 0;
-    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+    for (const char* name : kShippedTargets) {
         auto fast = shipped_rule_set(name, sm, diag);
         RuleSet general = *fast;
         general.realise_shortcuts = false;

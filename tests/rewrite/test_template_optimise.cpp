@@ -23,7 +23,7 @@ TEST_CASE("optimised templates rewrite the corpus to the same arena as the templ
     SourceManager sm;
     Diagnostics diag(sm);
     auto inputs = load_inputs(true, {}, sm, diag);
-    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+    for (const char* name : kShippedTargets) {
         auto fast = shipped_rule_set(name, sm, diag);
         auto plain = reference_rule_set(name, sm, diag);
         REQUIRE(fast->tnodes.size() == plain->tnodes.size());  // nodes are rewritten in place, not added
@@ -174,7 +174,7 @@ TEST_CASE("template programs build what the walk builds, also on varying values"
     };
     std::vector<std::unique_ptr<Material>> inputs;
     for (const char* e : exprs) inputs.push_back(std::move(load_inputs(false, {e}, sm, diag).front()));
-    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+    for (const char* name : kShippedTargets) {
         auto fast = shipped_rule_set(name, sm, diag);
         auto plain = reference_rule_set(name, sm, diag);
         REQUIRE(!fast->programs.empty());
@@ -203,7 +203,7 @@ TEST_CASE("a rule's one program builds what its templates build one by one") {
                                "mix(phong(N, 10 + 20 * u), oren_nayar(N, 0.3 * v), v) + u * emission()"},
                               sm, diag);
     size_t walks = 0;
-    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+    for (const char* name : kShippedTargets) {
         auto fast = shipped_rule_set(name, sm, diag);
         REQUIRE(fast->rule_programs.size() == fast->rules.size());
         size_t compiled = 0;
@@ -246,7 +246,7 @@ TEST_CASE("planned block copies of child fields bind what the bindings one by on
                                "layer(u * diffuse(N), phong(N, 20)) + transparent()",
                                "u * diffuse(N) + v * diffuse(normalize(N + dPdu)) + 0.2 * phong(N, 5)"},
                               sm, diag);
-    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+    for (const char* name : kShippedTargets) {
         auto fast = shipped_rule_set(name, sm, diag);
         // The path it replaces: the same rule set binding one variable at a time.
         RuleSet one_by_one = *fast;

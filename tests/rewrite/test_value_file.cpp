@@ -55,7 +55,7 @@ TEST_CASE("program operands index the value file: registers, then slots, then co
     SourceManager sm;
     Diagnostics diag(sm);
     std::set<uint64_t> ids;
-    for (const char* name : {"diffuse", "glossy_diffuse", "metallic_roughness"}) {
+    for (const char* name : kShippedTargets) {
         INFO(name);
         auto rs = shipped_rule_set(name, sm, diag);
         REQUIRE(rs->program_id != 0);
@@ -118,10 +118,9 @@ TEST_CASE("rule sets alternating on one thread rewrite as each alone, beyond the
                               sm, diag);
     // Six rule sets, each target loaded twice (each load is a new set of programs), so
     // that more rule sets alternate than a thread keeps files for.
-    const char* names[] = {"diffuse", "glossy_diffuse", "metallic_roughness"};
     std::vector<std::unique_ptr<RuleSet>> fast, plain;
     for (int copy = 0; copy < 2; ++copy)
-        for (const char* name : names) {
+        for (const char* name : kShippedTargets) {
             fast.push_back(shipped_rule_set(name, sm, diag));
             plain.push_back(reference_rule_set(name, sm, diag));
         }
