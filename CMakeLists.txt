@@ -67,13 +67,20 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/eval/evaluator.cpp PROPERTIE
 # GGX lobe's instructions without it; the same operations per value, so the same bits).
 file(GLOB CL_RENDER_LOBE_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/render/lobes_*.cpp)
 set_source_files_properties(${CL_RENDER_LOBE_SRC} PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-tree-slp-vectorize")
-set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/bsdf.cpp ${CMAKE_SOURCE_DIR}/src/render/microfacet.cpp
+# The BSDF's one-lobe paths and the integrator's vertex code (scalar Vec3 arithmetic) also
+# go without SLP vectorisation: fewer instructions on every reference case (-0.7 to -1.9 %
+# of own instructions per sample under callgrind), the same operations per value.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/bsdf.cpp
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-tree-slp-vectorize")
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/microfacet.cpp
   ${CMAKE_SOURCE_DIR}/src/render/environment.cpp ${CMAKE_SOURCE_DIR}/src/render/distribution.cpp
   PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # The same for the integrator and the plan's shading, where a lone diffuse lobe's
 # eval and sample (bsdf.h), the shading frame and the light sample are inline, and for
 # the world's shading point and area-light point (their normal's normalize).
-set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/integrator.cpp ${CMAKE_SOURCE_DIR}/src/render/closure_plan.cpp
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/integrator.cpp
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-tree-slp-vectorize")
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/render/closure_plan.cpp
   ${CMAKE_SOURCE_DIR}/src/render/world.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 cl_stage(cl_bake bake cl_eval tinyobjloader::tinyobjloader)
 cl_stage(cl_metrics metrics)

@@ -9,8 +9,10 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <unordered_map>
 
 #include "eval/clones.h"
@@ -147,13 +149,15 @@ struct TextureCache::Impl {
         std::unique_ptr<float[]> raw;
         size_t raw_size = 0;
         std::map<const ColorTransform*, std::vector<float>> converted;  // planes converted by cc
+        // level0_magnitudes of `raw`, once scanned.
+        std::optional<std::array<float, 4>> magnitudes;
     };
     std::shared_ptr<const ColorConfig> color;
     OIIO::TextureSystem* ts = nullptr;
     mutable std::mutex mu;
     std::deque<Entry> entries;  // stable addresses
     std::unordered_map<std::string, int> by_path;
-    std::atomic<size_t> direct{0}, filtered{0};
+    std::atomic<size_t> direct{0}, filtered{0}, magnitude_scans{0};
 
     // The level-0 planes converted by cc, loaded on first use; null when the file
     // cannot be held (too large, or a window the direct path does not handle).
@@ -423,6 +427,40 @@ TextureCache::Planes TextureCache::level0(int id, const ColorTransform* cc) {
     for (int c = 0; c < p.channels; ++c) p.plane[c] = base + size_t(c) * npix;
     return p;
 }
+
+namespace {
+
+// max |x| over n floats; NaN if one is NaN (a comparison with NaN is false, so the
+// running maximum would skip it: it is flagged apart).
+float largest_magnitude(const float* p, size_t n) {
+    float m = 0;
+    bool nan = false;
+    for (size_t i = 0; i < n; ++i) {
+        const float a = std::fabs(p[i]);
+        m = a > m ? a : m;
+        nan |= a != a;
+    }
+    return nan ? std::numeric_limits<float>::quiet_NaN() : m;
+}
+
+}  // namespace
+
+std::array<float, 4> TextureCache::level0_magnitudes(int id) {
+    std::array<float, 4> out = {0, 0, 0, 0};
+    const Planes p = level0(id, nullptr);
+    if (p.channels == 0) return out;
+    Impl::Entry& e = impl_->entries[size_t(id)];
+    std::lock_guard<std::mutex> lock(e.mu);
+    if (!e.magnitudes) {
+        const size_t npix = size_t(p.width) * size_t(p.height);
+        for (int c = 0; c < p.channels; ++c) out[size_t(c)] = largest_magnitude(p.plane[c], npix);
+        e.magnitudes = out;
+        ++impl_->magnitude_scans;
+    }
+    return *e.magnitudes;
+}
+
+size_t TextureCache::magnitude_scans() const { return impl_->magnitude_scans; }
 
 void TextureCache::add_direct(size_t n) { impl_->direct += n; }
 

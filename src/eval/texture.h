@@ -25,6 +25,7 @@
 //    small error on the blend of non-linear texels).
 //  - A file that cannot be opened is an error at compile time, unless the call
 //    gives "missingcolor", which is then returned (OSL behaviour).
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -131,6 +132,14 @@ public:
         int width = 0, height = 0, channels = 0;
     };
     Planes level0(int id, const ColorTransform* cc);
+    // The largest |texel| of each plane of level0(id, nullptr) (the file as stored),
+    // NaN for a plane that holds a NaN (Inf for one with an Inf); all 0 when the file
+    // is not resident. Scanned once per file, on the first call, and kept with the
+    // planes: the plans sharing a texture all read it (plan_textures.h), and a 64-
+    // Mtexel file costs about 0.1 s to scan.
+    std::array<float, 4> level0_magnitudes(int id);
+    // How many files level0_magnitudes has scanned since construction (for tests).
+    size_t magnitude_scans() const;
 
     // Whether the n lookups (s[i], t[i]) are the texel centres of columns x0 .. x0+n-1
     // of row y of a width x height level, in the exact sense above.

@@ -23,6 +23,7 @@ void Bsdf::fill(Entry& e, const LobeModel& model, Rgb weight) {
     e.delta = t.delta;
     e.pass_through = t.pass_through;
     e.side = t.side;
+    e.reads = t.reads;
 }
 
 void Bsdf::add(const Frame& frame, const LobeModel& model, Rgb weight) {
@@ -50,19 +51,36 @@ std::optional<Bsdf::Prepared> Bsdf::prepare_lobe(const LobeModel& model, Rgb wei
 // where the test in prepare() fails. It can be 0 where the test passes too (refraction
 // only, beyond the critical angle of the macro normal, where the tabulated split says
 // 0 but rough microfacets still refract some light): the lobe is then sampled as is.
+// The same for the random numbers: a model not listed reads all of u. The listed ones
+// are checked in tests/render/test_bsdf_sample_reads.cpp (an unread component set to NaN
+// changes no sample).
+template <class M>
+constexpr uint8_t Bsdf::reads_of(const M& m) {
+    if constexpr (std::is_same_v<M, DiffuseLobe>) {
+        return kReadsUx | kReadsUy;  // cosine hemisphere
+    } else if constexpr (std::is_same_v<M, SpecularLobe>) {
+        return m.transmit ? kReadsUz : 0;  // u.z chooses reflection or refraction
+    } else if constexpr (std::is_same_v<M, TransparentLobe>) {
+        return 0;
+    } else {
+        return kReadsU;
+    }
+}
+
 template <class M>
 constexpr Bsdf::Traits Bsdf::traits_of(const M& m) {
     constexpr bool delta = M::kDelta, pass = std::is_same_v<M, TransparentLobe>;
+    const uint8_t reads = reads_of(m);
     if constexpr (std::is_same_v<M, DiffuseLobe> || std::is_same_v<M, OrenNayarLobe> ||
                   std::is_same_v<M, BurleyLobe> || std::is_same_v<M, SheenLobe> || std::is_same_v<M, PhongLobe> ||
                   std::is_same_v<M, WardLobe>) {
-        return {delta, pass, Side::Above};
+        return {delta, pass, Side::Above, reads};
     } else if constexpr (std::is_same_v<M, TranslucentLobe>) {
-        return {delta, pass, Side::EitherNonGrazing};
+        return {delta, pass, Side::EitherNonGrazing, reads};
     } else if constexpr (std::is_same_v<M, MicrofacetLobe> || std::is_same_v<M, SpecularLobe>) {
-        return {delta, pass, m.transmit ? Side::EitherNonGrazing : Side::Above};
+        return {delta, pass, m.transmit ? Side::EitherNonGrazing : Side::Above, reads};
     } else {
-        return {delta, pass, Side::Any};
+        return {delta, pass, Side::Any, reads};
     }
 }
 
@@ -102,6 +120,19 @@ void Bsdf::prepare_mixture(Vec3 wi) {
     }
 }
 
+// One lobe: the mixture loop's single pass. The rough and smooth conductors and
+// dielectrics (the env-lit cases) with their model known; the rest after one dispatch.
+Rgb Bsdf::eval_lone(Vec3 wi, Vec3 wo, float* pdf) const {
+    if (const MicrofacetLobe* m = lone<MicrofacetLobe>()) return eval_one(*m, wi, wo, pdf);
+    return eval_one(entries_[0].lobe.model, wi, wo, pdf);
+}
+
+bool Bsdf::sample_lone(Vec3 wi, Vec3 u, BsdfSample& s) const {
+    if (const MicrofacetLobe* m = lone<MicrofacetLobe>()) return sample_one(*m, wi, u, s);
+    if (const SpecularLobe* m = lone<SpecularLobe>()) return sample_one(*m, wi, u, s);
+    return sample_one(entries_[0].lobe.model, wi, u, s);
+}
+
 Rgb Bsdf::eval_mixture(Vec3 wi, Vec3 wo, float* pdf) const {
     Rgb f(0.0f);
     float p = 0;
@@ -116,7 +147,7 @@ Rgb Bsdf::eval_mixture(Vec3 wi, Vec3 wo, float* pdf) const {
 }
 
 bool Bsdf::sample_mixture(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
-    if (count_ == 1) return sample_one(entries_[0].lobe.model, wi, u, s);
+    if (count_ == 1) return sample_lone(wi, u, s);
     if (!(total_select_ > 0)) return false;
     size_t pick = count_;
     float acc = 0;

@@ -9,6 +9,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <variant>
 
@@ -63,15 +64,26 @@ public:
     bool empty() const { return total_select_ <= 0; }
     // f |cos_o| summed over non-delta lobes, and the mixture pdf of wo.
     // A lone diffuse lobe (the common case) takes the one-lobe path inline, with its
-    // model known: no call, no loop, no dispatch; the same arithmetic.
+    // model known: no call, no loop, no dispatch; the same arithmetic. Other lone lobes
+    // take it out of line (eval_lone, sample_lone), with the microfacet and specular
+    // models known there too.
     Rgb eval(Vec3 wi, Vec3 wo, float* pdf) const {
-        if (const DiffuseLobe* d = lone_diffuse()) return eval_one(*d, wi, wo, pdf);
+        if (const DiffuseLobe* d = lone<DiffuseLobe>()) return eval_one(*d, wi, wo, pdf);
+        if (count_ == 1) return eval_lone(wi, wo, pdf);
         return eval_mixture(wi, wo, pdf);
     }
     bool sample(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
-        if (const DiffuseLobe* d = lone_diffuse()) return sample_one(*d, wi, u, s);
+        if (const DiffuseLobe* d = lone<DiffuseLobe>()) return sample_one(*d, wi, u, s);
+        if (count_ == 1) return sample_lone(wi, u, s);
         return sample_mixture(wi, u_select, u, s);
     }
+    // Which of sample()'s random numbers it can read: bits of kReadsSelect (u_select)
+    // and kReadsUx/Uy/Uz (u's components). A caller may leave the others undrawn (the
+    // stream goes on with Rng::skip). A single lobe never reads u_select, and some
+    // models read fewer of u than three (a mirror none). After prepare().
+    static constexpr uint8_t kReadsSelect = 1, kReadsUx = 2, kReadsUy = 4, kReadsUz = 8;
+    static constexpr uint8_t kReadsU = kReadsUx | kReadsUy | kReadsUz, kReadsAll = kReadsSelect | kReadsU;
+    uint8_t sample_reads() const { return count_ == 1 ? entries_[0].reads : kReadsAll; }
     // Summed weight of the transparent lobes: what a shadow ray lets through here.
     Rgb transmittance() const;
 
@@ -89,6 +101,7 @@ private:
         bool delta = false;
         bool pass_through = false;
         Side side = Side::Any;
+        uint8_t reads = kReadsU;  // the model's sample() reads these of u
     };
     // add()'s weight: negative and NaN channels 0, overflow saturated.
     static Rgb accepted_weight(Rgb weight);
@@ -98,9 +111,12 @@ private:
     struct Traits {
         bool delta, pass_through;
         Side side;
+        uint8_t reads;
     };
     template <class M>
     static constexpr Traits traits_of(const M& m);
+    template <class M>
+    static constexpr uint8_t reads_of(const M& m);
     // One lobe: probability 1 wherever it scatters (any positive probability is
     // unbiased; the albedo would only rescale it to 1).
     void prepare_single(Vec3 wi) {
@@ -122,8 +138,9 @@ private:
             if (!(c[i] <= FLT_MAX)) c[i] = std::isnan(c[i]) ? 0.0f : FLT_MAX;
         return c;
     }
-    const DiffuseLobe* lone_diffuse() const {
-        return count_ == 1 ? std::get_if<DiffuseLobe>(&entries_[0].lobe.model) : nullptr;
+    template <class M>
+    const M* lone() const {
+        return count_ == 1 ? std::get_if<M>(&entries_[0].lobe.model) : nullptr;
     }
     // One smooth entry's share of eval (value and density of its lobe at wo), and the
     // result from the sums.
@@ -169,6 +186,8 @@ private:
         s.delta = ls.delta;
         s.pass_through = ls.pass_through;
     }
+    Rgb eval_lone(Vec3 wi, Vec3 wo, float* pdf) const;
+    bool sample_lone(Vec3 wi, Vec3 u, BsdfSample& s) const;
     Rgb eval_mixture(Vec3 wi, Vec3 wo, float* pdf) const;
     bool sample_mixture(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const;
     std::array<Entry, kMaxLobes> entries_;

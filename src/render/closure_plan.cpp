@@ -208,6 +208,9 @@ bool ClosurePlan::varies() const { return impl_->program != nullptr; }
 bool ClosurePlan::fixed() const { return impl_->fixed; }
 Rgb ClosurePlan::fixed_emission() const { return impl_->fixed_emission; }
 bool ClosurePlan::reads_surface_params() const { return impl_->program != nullptr || impl_->reads_tangents; }
+bool ClosurePlan::reads_surface_tangents() const {
+    return impl_->reads_tangents || (impl_->program != nullptr && !impl_->textures);
+}
 bool ClosurePlan::reads_texels() const { return impl_->textures.has_value(); }
 const std::vector<std::string>& ClosurePlan::notes() const { return impl_->notes; }
 size_t ClosurePlan::nonfinite_count() const { return impl_->nonfinite.load(); }
@@ -250,17 +253,21 @@ void evaluate_roots_at(const ClosurePlan::Impl& p, const ShadingPoint& sp, Shade
 // only caller, and not in plan_flat.cpp with the flattening: it runs at every hit, and
 // inlined into shade() (forced: GCC declines on its own) shade() costs 10 % fewer
 // instructions on a diffuse scene (callgrind).
+// Two exact shortcuts of walk()'s arithmetic: an item weight is nonneg_rgb(value)
+// itself, not 1 x that (1 x a finite float is the float); and an item without
+// emission (+0 in every channel) adds none: w x +0 = +0 for the finite, non-negative
+// w, and emission + +0 is emission unless emission is -0, which it never is: it
+// starts at +0 and every term added is a product of non-negative factors (item
+// weights and emission() / uniform_edf colours pass nonneg), so no sum is -0.
 [[gnu::always_inline]] inline void ClosurePlan::Impl::walk_flat(const Ctx& x) const {
-    Frame frame;
-    bool have_frame = false;
+    std::optional<Frame> frame;  // made at the first lobe (no default frame written first)
     for (const FlatItem& f : flat) {
-        Rgb w(1.0f);
-        if (f.has_weight) w = w * nonneg_rgb(get(f.weight, x));
+        const Rgb w = f.has_weight ? nonneg_value(f.weight, x) : Rgb(1.0f);
         if (is_black(w)) continue;
-        x.bsdf->emission += w * f.emission;
+        if (f.emits) x.bsdf->emission += w * f.emission;
         if (!f.has_lobe) continue;
-        if (!have_frame) frame = shading_frame(x.sp->N), have_frame = true;
-        x.bsdf->add(frame, f.model, w * f.factor);
+        if (!frame) frame.emplace(shading_frame(x.sp->N));
+        x.bsdf->add(*frame, f.model, w * f.factor);
     }
 }
 

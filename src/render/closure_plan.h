@@ -42,7 +42,7 @@ struct ShadeScratch {
     std::vector<float> values;  // 3 floats per root
     // evaluate_roots over many points: the evaluator's inputs and outputs, one array
     // per channel, and the points it runs at.
-    std::vector<float> lanes_uv, lanes_in, lanes_out;
+    std::vector<float> lanes_in, lanes_out;
     std::vector<uint32_t> lanes_todo;
 };
 
@@ -81,6 +81,9 @@ public:
     // shade() reads the point's u, v, dPdu or dPdv (else World::shading_point may
     // leave them unset).
     bool reads_surface_params() const;
+    // shade() reads dPdu or dPdv: a hair closure's fibre frame, or a program that is
+    // more than texture(u, v) lookups (reads_texels: u and v are all it reads).
+    bool reads_surface_tangents() const;
     bool reads_texels() const;    // its roots are texture(u, v) lookups it serves itself (plan_textures.h)
     const std::vector<std::string>& notes() const;
     size_t nonfinite_count() const;  // non-finite weights or arguments seen (guarded to 0)

@@ -144,6 +144,18 @@ struct ClosurePlan::Impl {
 
     static Rgb nonneg_rgb(Vec3 v) { return Rgb(nonneg(v.x), nonneg(v.y), nonneg(v.z)); }
 
+    // nonneg_rgb(get(r, x)), with a root's values tested for finiteness once: get()
+    // already makes them finite, so each channel then only needs its sign test.
+    Rgb nonneg_value(const ValueRef& r, const Ctx& x) const {
+        if (r.kind != ValueRef::Root) return nonneg_rgb(get(r, x));
+        const float* v = x.values + 3 * r.root;
+        const Vec3 out(v[0], v[1], v[2]);
+        if (!is_finite(out)) [[unlikely]]
+            return nonneg_rgb(get(r, x));  // counts and zeroes them
+        auto positive = [](float c) { return c > 0 ? c : 0.0f; };
+        return Rgb(positive(out.x), positive(out.y), positive(out.z));
+    }
+
     // A rough or smooth lobe with the given Fresnel, depending on alpha.
     static Lobe surface_lobe(const Frame& f, MicrofacetKind dist, float ax, float ay, const FresnelParams& fr,
                              Rgb rt, Rgb tt, bool reflect, bool transmit);
@@ -164,6 +176,7 @@ struct ClosurePlan::Impl {
         ValueRef weight;
         LobeModel model;
         Rgb factor, emission;  // the lobe's weight and the emission at item weight 1
+        bool emits = false;    // emission is not +0 in every channel (walk_flat)
     };
     std::vector<FlatItem> flat;
     bool use_flat = false;

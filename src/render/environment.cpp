@@ -77,7 +77,9 @@ Environment Environment::latlong(ImageRgb map, float scale) {
 // Inline in its three callers: the texel weights stay in registers.
 [[gnu::always_inline]] inline Rgb Environment::lookup(float u, float v) const {
     const int w = width_, h = height_;
-    float xc = u * w - 0.5f, yc = v * (h - 1);
+    // fnx_ and fny_ are float(w) and float(h - 1): the same products without two
+    // int-to-float conversions per call.
+    float xc = u * fnx_ - 0.5f, yc = v * fny_;
     // floor by truncation (xc >= -0.5 and yc >= 0 here): exact, and without SSE4.1's
     // roundss it is a few instructions shorter than std::floor.
     int i0 = int(xc);
@@ -85,8 +87,12 @@ Environment Environment::latlong(ImageRgb map, float scale) {
     float fx = xc - float(i0);
     int j0 = std::min(int(yc), h - 2);
     float fy = yc - float(j0);
-    // u in [0, 1] puts i0 in [-1, w - 1]: the modulo only off that range.
-    int i0w = i0 == -1 ? w - 1 : (i0 >= 0 && i0 < w ? i0 : ((i0 % w) + w) % w);
+    // u in [0, 1 + 0.5 / w] (eval: [0, 1]; sample: up to half a texel over) puts i0 in
+    // [-1, w]: one wrap either way is the modulo there; the modulo itself only off
+    // [-w, 2w) (the same value everywhere).
+    int i0w = i0 < 0 ? i0 + w : (i0 < w ? i0 : i0 - w);
+    if (unsigned(i0w) >= unsigned(w)) [[unlikely]]
+        i0w = ((i0 % w) + w) % w;
     const Cell& c = cells_[size_t(j0) * size_t(w) + size_t(i0w)];
     // The three channels in the lanes of one SSE register, each lane the scalar
     // expression (t0 (1 - fx) + t1 fx) (1 - fy) + ... as before: the same bits. A texel
@@ -120,7 +126,7 @@ Rgb Environment::eval(Vec3 d) const {
     if (kind_ == Kind::None) return Rgb(0.0f);
     if (kind_ == Kind::Constant) return constant_;
     float u = fast_atan2(d.x, -d.z) * (1.0f / kTwoPi);
-    u -= floor_exact(u);
+    u = wrap_turn(u);
     float v = fast_acos(std::min(1.0f, std::max(-1.0f, d.y))) * kInvPi;
     return lookup(u, v);
 }
@@ -140,7 +146,7 @@ Rgb Environment::eval(Vec3 d, float* pdf) const {
     x -= floor_exact(x);
     float st = safe_sqrt(1.0f - cy * cy);
     if (st > 1e-7f) *pdf = density(x, v) / (2.0f * kPi * kPi * st);
-    return lookup(ua - floor_exact(ua), v);
+    return lookup(wrap_turn(ua), v);
 }
 
 Rgb Environment::sample(float u1, float u2, Vec3* d, float* pdf) const {

@@ -31,6 +31,13 @@ inline float fast_atan2(float y, float x) {
     return y < 0 ? -r : r;
 }
 
+// u - floor(u) for |u| < 1, the same value as u - floor_exact(u) there (-0 and NaN
+// included): floor is -1 below 0 and 0 from -0 on, and u - (-1) is u + 1. One compare
+// instead of floor_exact's range test, two conversions and a select. The environment's
+// u = fast_atan2 * (1 / 2 pi) has |u| <= 0.5000001 (|fast_atan2| <= float(pi)); u minus
+// half a texel does not qualify (a one-column map's half texel is 1/2).
+inline float wrap_turn(float u) { return u < 0 ? u + 1.0f : u; }
+
 // acos(c) for c in [-1, 1] (clamp first).
 inline float fast_acos(float c) {
     // asin on [0, 1/2] by its polynomial; above, acos |c| = 2 asin(sqrt((1 - |c|) / 2)).

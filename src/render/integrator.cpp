@@ -168,8 +168,16 @@ bool pass_boundary(PathState& p, const Hit& hit, const ShadingPoint& sp, Vec3 di
     return true;
 }
 
+// The next random number if it is read, else 0 with the stream moved past it.
+inline float draw_if(Rng& rng, bool read) {
+    if (read) return rng.next();
+    rng.skip<1>();
+    return 0.0f;
+}
+
 // Russian roulette from the rr_depth-th interaction on; false when the path ends.
-bool survives_roulette(const IntegratorSettings& settings, PathState& p, Rng& rng) {
+// Inline: it runs at every surface vertex, and before rr_depth it is one compare.
+inline bool survives_roulette(const IntegratorSettings& settings, PathState& p, Rng& rng) {
     if (p.depth + 1 >= settings.rr_depth) {
         float q = std::min(0.95f, max_comp(p.beta) * p.eta_path * p.eta_path);
         if (!(rng.next() < q)) return false;
@@ -281,10 +289,21 @@ bool scatter_at_surface(const World& world, const IntegratorSettings& settings, 
     Vec3 wi = -dir;
     if (bsdf.has_smooth() && n_emitters > 0) sample_light(world, p, SurfaceVertex{sp, wi, hit.object}, rng, ctx);
 
-    // BSDF sampling.
+    // BSDF sampling. The stream's order is us, u.z, u.y, u.x (GCC evaluated the former
+    // Vec3(next(), next(), next()) right to left); a number the BSDF cannot read is
+    // skipped, not drawn: the same stream for the draws after it.
     BsdfSample bs;
-    float us = rng.next();
-    Vec3 u(rng.next(), rng.next(), rng.next());
+    const uint8_t reads = bsdf.sample_reads();
+    float us = 0;
+    Vec3 u;
+    if (reads == 0) {
+        rng.skip<4>();  // a mirror: one jump
+    } else {
+        us = draw_if(rng, reads & Bsdf::kReadsSelect);
+        u.z = draw_if(rng, reads & Bsdf::kReadsUz);
+        u.y = draw_if(rng, reads & Bsdf::kReadsUy);
+        u.x = draw_if(rng, reads & Bsdf::kReadsUx);
+    }
     ctx.lobe_evals += bsdf.size();
     if (!bsdf.sample(wi, us, u, bs)) return false;
     p.beta *= bs.weight;

@@ -8,6 +8,7 @@
 // wi points towards the viewer (previous vertex), wo towards the light (next vertex),
 // as in the reference README 1.6. `Lobe` wraps them in a std::variant with the frame:
 // no virtual calls and no heap allocation per hit.
+#include <cfloat>
 #include <type_traits>
 #include <variant>
 
@@ -184,9 +185,40 @@ struct SpecularLobe {
     bool reflect = true, transmit = false;
     Rgb eval(Vec3, Vec3) const { return Rgb(0.0f); }
     float pdf(Vec3, Vec3) const { return 0.0f; }
+    // Inline for a perfect mirror (F = 1, no transmission), the rest out of line.
     bool sample(Vec3 wi, Vec3 u, LobeSample& s) const;
     Rgb albedo(Vec3 wi) const;
+
+private:
+    bool sample_general(Vec3 wi, Vec3 u, LobeSample& s) const;
+    // The reflection of a lobe that does not transmit, with reflectance F.
+    bool sample_mirror(Vec3 wi, Rgb F, LobeSample& s) const;
 };
+
+[[gnu::always_inline]] inline bool SpecularLobe::sample_mirror(Vec3 wi, Rgb F, LobeSample& s) const {
+    // Reflection has probability r / (r + 0) = 1 exactly for a positive finite r, and
+    // its weight is refl_tint F / 1; the same floats without the two divisions. (An
+    // infinite r made that probability NaN and the sample fail.)
+    const float r = reflect ? average(F * refl_tint) : 0.0f;
+    if (!(r > 0) || !(r <= FLT_MAX)) return false;
+    s.delta = true;
+    s.pdf = 0;
+    s.wo = Vec3(-wi.x, -wi.y, wi.z);
+    s.weight = refl_tint * F;
+    s.eta = 1;
+    return is_finite(s.weight);
+}
+
+inline bool SpecularLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
+    if (fresnel.mode == FresnelMode::One && !transmit) {
+        // What sample_general gives here: from below (or at c = wi.z = 0) nothing; else
+        // F = 1 whatever the IOR (total internal reflection also sets 1), and no
+        // refracted cosine is needed.
+        if (wi.z <= 0) return false;
+        return sample_mirror(wi, Rgb(1.0f), s);
+    }
+    return sample_general(wi, u, s);
+}
 
 // Straight-through transmission (transparent, transparent_bsdf): wo = -wi, weight 1.
 // The integrator treats it as no vertex at all (cutouts, opacity): shadow rays pass

@@ -7,7 +7,7 @@
 
 namespace cl::render {
 
-bool SpecularLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
+bool SpecularLobe::sample_general(Vec3 wi, Vec3 u, LobeSample& s) const {
     float eta = fresnel.refraction_eta();
     float sign = 1.0f;
     if (wi.z < 0) {
@@ -31,19 +31,7 @@ bool SpecularLobe::sample(Vec3 wi, Vec3 u, LobeSample& s) const {
         if (transmit || eta < 1.0f) tir = fresnel_dielectric(c, eta, &ct) >= 1.0f && eta != 1.0f;
     }
     if (tir) F = Rgb(1.0f);
-    if (!transmit) {
-        // A mirror: reflection has probability r / (r + 0) = 1 exactly for a positive
-        // finite r, and its weight is refl_tint F / 1; the same floats without the two
-        // divisions. (An infinite r made that probability NaN and the sample fail.)
-        const float r = reflect ? average(F * refl_tint) : 0.0f;
-        if (!(r > 0) || !(r <= FLT_MAX)) return false;
-        s.delta = true;
-        s.pdf = 0;
-        s.wo = Vec3(-wi.x, -wi.y, wi.z);
-        s.weight = refl_tint * F;
-        s.eta = 1;
-        return is_finite(s.weight);
-    }
+    if (!transmit) return sample_mirror(wi, F, s);
     // Choose reflection with probability proportional to its share of the energy.
     float r = reflect ? average(F * refl_tint) : 0.0f;
     float t = (transmit && !tir) ? average((Rgb(1.0f) - F) * trans_tint) : 0.0f;

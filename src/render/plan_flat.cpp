@@ -42,6 +42,8 @@ bool ClosurePlan::Impl::capture_flat(const Item& it, FlatItem& out) const {
     }
     out.has_weight = it.has_weight;
     out.weight = it.weight;
+    const Rgb plus_zero(0.0f);
+    out.emits = std::memcmp(&out.emission, &plus_zero, sizeof(Rgb)) != 0;
     return true;
 }
 

@@ -22,10 +22,7 @@ void ClosurePlan::evaluate_roots(const ShadingPoint* const* sps, size_t n, Shade
     std::vector<uint32_t>& todo = scratch.lanes_todo;
     todo.clear();
     if (p.textures) {
-        std::vector<float>& uv = scratch.lanes_uv;
-        uv.resize(2 * n);
-        for (size_t i = 0; i < n; ++i) uv[i] = sps[i]->u, uv[n + i] = sps[i]->v;
-        p.textures->run(uv.data(), uv.data() + n, n, out, stride, todo);
+        p.textures->run(sps, n, out, stride, todo);
     } else {
         for (size_t i = 0; i < n; ++i) todo.push_back(uint32_t(i));
     }

@@ -2,11 +2,13 @@
 
 #include <cfloat>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <OpenImageIO/texture.h>
 
 #include "eval/program.h"
+#include "render/bilerp4.h"
 
 namespace cl::render {
 namespace {
@@ -42,13 +44,6 @@ bool wrap_mode(Wrap w, bool t_axis, const eval::TextureCache& cache, const std::
 
 // |x| <= bound, false for NaN.
 inline bool within(float x, float bound) { return std::fabs(x) <= bound; }
-
-// Every texel of the plane within the bound.
-bool plane_within(const eval::TextureCache::Planes& planes, int plane, float bound) {
-    const float* p = planes.plane[plane];
-    const size_t n = size_t(planes.width) * size_t(planes.height);
-    return std::all_of(p, p + n, [bound](float x) { return within(x, bound); });
-}
 
 }  // namespace
 
@@ -90,6 +85,9 @@ std::optional<PlanTextures> PlanTextures::recognise(const eval::Program& program
         lk.twrap = to_mode(t_mode);
         lk.planes = td.cache->level0(td.id, nullptr);
         if (lk.planes.channels == 0) return std::nullopt;
+        // The file's texel magnitudes, scanned once per file by the cache (many plans
+        // may share one texture).
+        const std::array<float, 4> magnitude = td.cache->level0_magnitudes(td.id);
         lk.channels = td.channels;
         lk.fill = o.fill;
         // Channel selection as the evaluator's direct path: a grey file is replicated
@@ -98,20 +96,19 @@ std::optional<PlanTextures> PlanTextures::recognise(const eval::Program& program
             int src = o.firstchannel + c;
             if (lk.planes.channels == 1 && o.firstchannel == 0) src = 0;
             lk.src[c] = src < lk.planes.channels ? src : -1;
+            lk.chan[c] = lk.src[c] < 0 ? nullptr : lk.planes.plane[lk.src[c]];
             lk.dest[c] = ins.d[c];
+            lk.bounded = lk.bounded && within(lk.src[c] < 0 ? lk.fill : magnitude[size_t(lk.src[c])], kBound);
         }
         pt.lookups_.push_back(lk);
     }
     if (pt.lookups_.empty()) return std::nullopt;
-    pt.bounded_ = std::all_of(pt.lookups_.begin(), pt.lookups_.end(), [](const Lookup& lk) {
-        for (int c = 0; c < lk.channels; ++c)
-            if (lk.src[c] < 0 ? !within(lk.fill, kBound) : !plane_within(lk.planes, lk.src[c], kBound)) return false;
-        return true;
-    });
+    pt.bounded_ = std::all_of(pt.lookups_.begin(), pt.lookups_.end(), [](const Lookup& lk) { return lk.bounded; });
     const Lookup& first = pt.lookups_[0];
     pt.direct_ = pt.bounded_ && pt.lookups_.size() == 1 && pt.stores_.size() == size_t(first.channels);
     for (size_t k = 0; k < pt.stores_.size() && pt.direct_; ++k)
         pt.direct_ = pt.stores_[k].out == k && pt.stores_[k].src == k;
+    pt.direct_rgb_ = pt.direct_ && first.channels == 3 && first.chan[0] && first.chan[1] && first.chan[2];
     return pt;
 }
 
@@ -133,6 +130,7 @@ inline bool in_range(float u, float v) { return std::fabs(u) < 1e6f && std::fabs
 }  // namespace
 
 // Inlined into both runs: the batched one keeps the lookup's fields in registers.
+template <bool kRgb>
 [[gnu::always_inline]] inline bool PlanTextures::lookup(const Lookup& lk, float u, float v, float* res) {
     const int w = lk.planes.width, h = lk.planes.height;
     // README 1.3 / OIIO st_to_texel: x = s W - 0.5, in float.
@@ -156,13 +154,14 @@ inline bool in_range(float u, float v) { return std::fabs(u) < 1e6f && std::fabs
     // (unsigned: one compare tests both 0 <= x0 and x0 + 1 < w.)
     if (unsigned(x0) < unsigned(w - 1) && unsigned(y0) < unsigned(h - 1)) {
         const size_t row = size_t(y0) * size_t(w) + size_t(x0);
-        for (int c = 0; c < lk.channels; ++c) {
-            if (lk.src[c] < 0) {
-                res[c] = lk.fill;
-                continue;
-            }
-            const float* t = lk.planes.plane[lk.src[c]] + row;
-            res[c] = bilerp(t[0], t[1], t[w], t[w + 1]);
+        auto texel_bilerp = [&](const float* plane) {
+            const float* t = plane + row;
+            return bilerp(t[0], t[1], t[w], t[w + 1]);
+        };
+        if constexpr (kRgb) {
+            for (int c = 0; c < 3; ++c) res[c] = texel_bilerp(lk.chan[c]);
+        } else {
+            for (int c = 0; c < lk.channels; ++c) res[c] = lk.chan[c] ? texel_bilerp(lk.chan[c]) : lk.fill;
         }
         return true;
     }
@@ -188,12 +187,12 @@ inline bool in_range(float u, float v) { return std::fabs(u) < 1e6f && std::fabs
             inside[a][b] = in_y[a] && in_x[b];
             all_inside = all_inside && inside[a][b];
         }
-    for (int c = 0; c < lk.channels; ++c) {
-        if (lk.src[c] < 0) {
+    for (int c = 0; c < (kRgb ? 3 : lk.channels); ++c) {
+        if (!kRgb && !lk.chan[c]) {
             res[c] = lk.fill;
             continue;
         }
-        const float* plane = lk.planes.plane[lk.src[c]];
+        const float* plane = lk.chan[c];
         float t[2][2];
         for (int a = 0; a < 2; ++a)
             for (int b = 0; b < 2; ++b)
@@ -207,14 +206,15 @@ bool PlanTextures::run(float u, float v, float* values) const {
     float res[kMaxLookups * 3];  // lookup l's channels at 3 l
     const size_t nl = lookups_.size();
     if (!in_range(u, v) || nl > kMaxLookups) return false;
-    if (direct_) return lookup(lookups_[0], u, v, values);
+    if (direct_rgb_) return lookup<true>(lookups_[0], u, v, values);
+    if (direct_) return lookup<false>(lookups_[0], u, v, values);
     for (size_t l = 0; l < nl; ++l)
-        if (!lookup(lookups_[l], u, v, res + 3 * l)) return false;
+        if (!lookup<false>(lookups_[l], u, v, res + 3 * l)) return false;
     for (const Store& s : stores_) values[s.out] = stored(res[s.src], bounded_);
     return true;
 }
 
-void PlanTextures::run(const float* u, const float* v, size_t n, float* out, size_t stride,
+void PlanTextures::run(const ShadingPoint* const* points, size_t n, float* out, size_t stride,
                        std::vector<uint32_t>& declined) const {
     const size_t nl = lookups_.size();
     if (nl > kMaxLookups) {
@@ -223,8 +223,33 @@ void PlanTextures::run(const float* u, const float* v, size_t n, float* out, siz
     }
     if (direct_) {
         const Lookup& lk = lookups_[0];
-        for (size_t i = 0; i < n; ++i)
-            if (!(in_range(u[i], v[i]) && lookup(lk, u[i], v[i], out + i * stride))) declined.push_back(uint32_t(i));
+        auto each_point = [&](size_t from, size_t to, auto&& one) {
+            for (size_t i = from; i < to; ++i) {
+                const float u = points[i]->u, v = points[i]->v;
+                if (!(in_range(u, v) && one(u, v, out + i * stride))) declined.push_back(uint32_t(i));
+            }
+        };
+        if (direct_rgb_) {
+            auto one = [&lk](float s, float t, float* r) { return lookup<true>(lk, s, t, r); };
+            // Groups of four interior points in packed registers (bilerp4.h, the same
+            // bits); a group with any other point (border, wrap, decline) and the last
+            // n % 4 points go one by one, in order. (Taking a mixed group's interior
+            // points packed and the rest alone, or padding the last group, measured
+            // more instructions per sample on uv_quad_quadrants, as the points of a
+            // batch are neighbours: the non-interior ones come together.)
+            size_t i = 0;
+            if constexpr (kHaveBilerp4)
+                for (; i + 4 <= n; i += 4) {
+                    float u[4], v[4];
+                    for (size_t k = 0; k < 4; ++k) u[k] = points[i + k]->u, v[k] = points[i + k]->v;
+                    if (!bilerp_rgb4_interior(lk.chan, lk.planes.width, lk.planes.height, u, v, out + i * stride,
+                                              stride))
+                        each_point(i, i + 4, one);
+                }
+            each_point(i, n, one);
+        } else {
+            each_point(0, n, [&lk](float s, float t, float* r) { return lookup<false>(lk, s, t, r); });
+        }
         return;
     }
     // Chunks of lanes, each lookup over all lanes of the chunk: the lookup's fields stay
@@ -234,11 +259,15 @@ void PlanTextures::run(const float* u, const float* v, size_t n, float* out, siz
     bool taken[kChunk];
     for (size_t i0 = 0; i0 < n; i0 += kChunk) {
         const size_t m = std::min(kChunk, n - i0);
-        for (size_t k = 0; k < m; ++k) taken[k] = in_range(u[i0 + k], v[i0 + k]);
+        float u[kChunk], v[kChunk];
+        for (size_t k = 0; k < m; ++k) {
+            u[k] = points[i0 + k]->u, v[k] = points[i0 + k]->v;
+            taken[k] = in_range(u[k], v[k]);
+        }
         for (size_t l = 0; l < nl; ++l) {
             const Lookup& lk = lookups_[l];
             for (size_t k = 0; k < m; ++k)
-                if (taken[k]) taken[k] = lookup(lk, u[i0 + k], v[i0 + k], res[k] + 3 * l);
+                if (taken[k]) taken[k] = lookup<false>(lk, u[k], v[k], res[k] + 3 * l);
         }
         for (size_t k = 0; k < m; ++k) {
             if (!taken[k]) {

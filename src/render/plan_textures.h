@@ -17,6 +17,7 @@
 
 #include "eval/evaluator.h"
 #include "eval/texture.h"
+#include "render/closure_plan.h"
 
 namespace cl::render {
 
@@ -29,9 +30,9 @@ public:
     // non-finite values included). Returns false, touching nothing, when (u, v) is
     // not finite: the caller then runs the evaluator.
     bool run(float u, float v, float* values) const;
-    // The same at n points, point i's values to out + i * stride; the points it does
-    // not take are appended to `declined`, their values untouched.
-    void run(const float* u, const float* v, size_t n, float* out, size_t stride,
+    // The same at the n points' (u, v), point i's values to out + i * stride; the
+    // points it does not take are appended to `declined`, their values untouched.
+    void run(const ShadingPoint* const* points, size_t n, float* out, size_t stride,
              std::vector<uint32_t>& declined) const;
 
 private:
@@ -44,12 +45,18 @@ private:
         int src[3] = {0, 0, 0};   // plane of each result, -1: the fill value
         float fill = 0;
         uint32_t dest[3] = {0, 0, 0};  // the program registers it writes
+        bool bounded = true;  // every result channel's texels (or fill) within kBound
+        // Each result's plane (planes.plane[src[c]]), null for the fill value.
+        const float* chan[3] = {nullptr, nullptr, nullptr};
     };
     struct Store {
         uint32_t out;  // 3 * root + channel
         uint32_t src;  // 3 * lookup + channel: the value's index in a point's results
     };
     // One lookup's channels at (u, v) to res; false beyond exact texel range.
+    // kRgb: the lookup has three results, all read from planes (no fill value), so
+    // the channel loop is unrolled with no per-channel test.
+    template <bool kRgb>
     static bool lookup(const Lookup& lk, float u, float v, float* res);
     std::vector<Lookup> lookups_;
     std::vector<Store> stores_;
@@ -63,6 +70,7 @@ private:
     // (texture(...) * closure): a point's lookup then writes its values itself, with no
     // result row and no store loop (and writes nothing when it declines the point).
     bool direct_ = false;
+    bool direct_rgb_ = false;  // direct_, and its lookup reads three planes (Lookup kRgb)
 };
 
 }  // namespace cl::render

@@ -78,15 +78,19 @@ void evaluate_lane_roots(const World& world, int n_hit, const Hit* hits, const S
         std::fill(roots, roots + n_hit, nullptr);
         return;
     }
+    // order[]: the hits to evaluate, sorted by object; object_of[j] is order[j]'s object
+    // (kept beside it, so the sort and the grouping read no Hit).
     int order[kLanes], n_var = 0;
+    uint32_t object_of[kLanes];
     size_t total = 0;
     // The last object's root_floats() (a call): a step's hits are mostly on few objects.
     uint32_t last_object = Hit::kMiss;
     size_t last_floats = 0;
     for (int k = 0; k < n_hit; ++k) {
         roots[k] = nullptr;
-        if (hits[k].object != last_object) {
-            last_object = hits[k].object;
+        const uint32_t object = hits[k].object;
+        if (object != last_object) {
+            last_object = object;
             last_floats = world.plan(last_object).root_floats();
         }
         const size_t floats = last_floats;
@@ -94,17 +98,18 @@ void evaluate_lane_roots(const World& world, int n_hit, const Hit* hits, const S
         total += floats;
         // Insertion by object, stable: hits of one object stay in step order.
         int j = n_var++;
-        for (; j > 0 && hits[order[j - 1]].object > hits[k].object; --j) order[j] = order[j - 1];
+        for (; j > 0 && object_of[j - 1] > object; --j) order[j] = order[j - 1], object_of[j] = object_of[j - 1];
         order[j] = k;
+        object_of[j] = object;
     }
     if (n_var == 0) return;
     if (ctx.lane_roots.size() < total) ctx.lane_roots.resize(total);
     float* out = ctx.lane_roots.data();
     const ShadingPoint* points[kLanes];
     for (int begin = 0; begin < n_var;) {
-        const uint32_t object = hits[order[begin]].object;
+        const uint32_t object = object_of[begin];
         int end = begin;
-        while (end < n_var && hits[order[end]].object == object) ++end;
+        while (end < n_var && object_of[end] == object) ++end;
         const ClosurePlan& plan = world.plan(object);
         const size_t stride = plan.root_floats();
         for (int k = begin; k < end; ++k) {

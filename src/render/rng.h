@@ -32,15 +32,34 @@ public:
     }
     uint32_t next_u32() {
         uint64_t old = state_;
-        state_ = old * 6364136223846793005ull + inc_;
+        state_ = old * kMul + inc_;
         uint32_t xorshifted = uint32_t(((old >> 18u) ^ old) >> 27u);
         uint32_t rot = uint32_t(old >> 59u);
         return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
     }
     // Uniform in [0, 1): 24 random mantissa bits, so 1.0 is never returned.
     float next() { return float(next_u32() >> 8) * 0x1p-24f; }
+    // The state after n more draws, without their outputs: state <- A^n state + (A^(n-1)
+    // + ... + A + 1) inc (mod 2^64), the same bits as n calls of next(). For draws whose
+    // values nothing reads (a mirror's direction uses no random number).
+    template <int N>
+    void skip() {
+        static_assert(N >= 0);
+        constexpr Jump j = jump(N);
+        state_ = state_ * j.mul + inc_ * j.add;
+    }
 
 private:
+    static constexpr uint64_t kMul = 6364136223846793005ull;
+    struct Jump {
+        uint64_t mul, add;
+    };
+    static constexpr Jump jump(int n) {
+        Jump j{1, 0};
+        for (int i = 0; i < n; ++i) j = {j.mul * kMul, j.add * kMul + 1};
+        return j;
+    }
+
     uint64_t state_ = 0, inc_ = 1;
 };
 

@@ -99,7 +99,8 @@ World::World(const Scene& scene, const eval::CompileOptions& opt) : scene_(scene
     for (size_t i = 0; i < scene.objects.size(); ++i) {
         const TriangleMesh& m = scene.objects[i].mesh;
         views_.push_back(ObjectView{m.indices.data(), m.positions.data(), m.normals.data(), face_normals_[i].data(),
-                                    m.uvs.data(), uv_tangents_[i].data(), plans_[i]->reads_surface_params()});
+                                    m.uvs.data(), uv_tangents_[i].data(), plans_[i]->reads_surface_params(),
+                                    plans_[i]->reads_surface_tangents()});
     }
     if (const size_t n = emitter_count()) select_prob_ = 1.0f / float(n);
 }
@@ -160,15 +161,18 @@ namespace {
 void fill_packet(RTCRay8& r, int* valid, const Vec3* origins, Vec3 origin, const Vec3* dirs, const float* tmax,
                  int n) {
     constexpr int kW = World::kPacketSize;
-    for (int i = 0; i < n; ++i) {
-        const Vec3 o = origins ? origins[i] : origin, d = dirs[i];
-        r.org_x[i] = o.x;
-        r.org_y[i] = o.y;
-        r.org_z[i] = o.z;
-        r.dir_x[i] = d.x;
-        r.dir_y[i] = d.y;
-        r.dir_z[i] = d.z;
-        r.tfar[i] = tmax ? tmax[i] : std::numeric_limits<float>::infinity();
+    // One loop per source, the null tests out of the loops (a per-lane select of the
+    // origin cost more than the copies).
+    if (origins) {
+        for (int i = 0; i < n; ++i) r.org_x[i] = origins[i].x, r.org_y[i] = origins[i].y, r.org_z[i] = origins[i].z;
+    } else {
+        for (int i = 0; i < n; ++i) r.org_x[i] = origin.x, r.org_y[i] = origin.y, r.org_z[i] = origin.z;
+    }
+    for (int i = 0; i < n; ++i) r.dir_x[i] = dirs[i].x, r.dir_y[i] = dirs[i].y, r.dir_z[i] = dirs[i].z;
+    if (tmax) {
+        for (int i = 0; i < n; ++i) r.tfar[i] = tmax[i];
+    } else {
+        for (int i = 0; i < n; ++i) r.tfar[i] = std::numeric_limits<float>::infinity();
     }
     for (int i = n; i < kW; ++i) {  // masked lanes repeat lane 0: finite, never traced
         r.org_x[i] = r.org_x[0], r.org_y[i] = r.org_y[0], r.org_z[i] = r.org_z[0];
@@ -277,6 +281,10 @@ void World::shading_point(const Hit& hit, Vec3 ray_dir, ShadingPoint& sp) const 
     }
     sp.u = m.uvs[2 * i0] * b0 + m.uvs[2 * i1] * hit.b1 + m.uvs[2 * i2] * hit.b2;
     sp.v = m.uvs[2 * i0 + 1] * b0 + m.uvs[2 * i1 + 1] * hit.b1 + m.uvs[2 * i2 + 1] * hit.b2;
+    if (!m.reads_tangents) {  // a texture-only plan: no per-triangle tangent load
+        sp.dPdu = sp.dPdv = Vec3();
+        return;
+    }
     const std::array<Vec3, 2>& tangents = m.tangents[hit.prim];
     sp.dPdu = tangents[0];
     sp.dPdv = tangents[1];

@@ -64,7 +64,8 @@ public:
     void occluded_packet(const Vec3* origins, const Vec3* dirs, const float* tmax, int n, bool* occluded) const;
     bool occluded(Vec3 o, Vec3 d, float tmax) const;
     // The hit's shading point. u, v, dPdu and dPdv are filled only when the object's
-    // plan reads them (ClosurePlan::reads_surface_params), else left zero.
+    // plan reads them (ClosurePlan::reads_surface_params, reads_surface_tangents), else
+    // left zero.
     ShadingPoint shading_point(const Hit& hit, Vec3 ray_dir) const {
         ShadingPoint sp;
         shading_point(hit, ray_dir, sp);
@@ -120,7 +121,8 @@ private:
         const Vec3 *positions, *normals, *face_normals;
         const float* uvs;
         const std::array<Vec3, 2>* tangents;  // dPdu, dPdv per triangle
-        bool reads_params;                    // the plan reads u, v, dPdu, dPdv
+        bool reads_params;                    // the plan reads u, v (and maybe dPdu, dPdv)
+        bool reads_tangents;                  // the plan reads dPdu, dPdv
     };
     const Scene& scene_;
     std::vector<ObjectView> views_;

@@ -38,6 +38,7 @@ void Compiler::options(const ast::File& f) {
             continue;
         }
         rs_.options.push_back({o.name, o.value, o.loc});
+        rs_.option_defaults.push_back(o.value);
     }
 }
 
@@ -65,7 +66,7 @@ void Compiler::normals(const ast::File& f) {
             fl.name = fd.name;
             fl.type = *t;
             fl.loc = fd.loc;
-            n.fields.push_back(fl);
+            n.add_field(fl);
         }
         rs_.states.push_back(std::move(n));
         decls_.push_back(&nd);

@@ -21,8 +21,13 @@ constexpr uint16_t kReached = 0xfffe;  // found by the reachability walk, not ye
 // but capacity and the rule sets' constants in the memo's value files: run() resets the
 // entries the previous pass set, and the memo's stamps expire by themselves.
 struct Scratch {
-    std::vector<uint16_t> state;   // per term id: kNoState outside a pass's closure terms
-    std::vector<uint32_t> fbeg;    // per term id: offset into fields
+    // Per term id: its state (kNoState outside a pass's closure terms) and the offset of
+    // its field values, side by side, since every read of one reads the other.
+    struct NodeForm {
+        uint16_t state = kNoState;
+        uint32_t fbeg = 0;
+    };
+    std::vector<NodeForm> forms;
     std::vector<TermId> order;     // the closure terms of the pass, in increasing id order
     std::vector<TermId> stack;
     // Field values of every state computed so far (Pass::nfields_ of them; the
@@ -46,15 +51,23 @@ public:
         : m_(m),
           rs_(rs),
           opt_(opt),
-          s_(prepare(s, rs, opt)),
-          ev_(m, rs, s.consts.data(), s.option_values.data(), s.memo),
+          s_(prepare(s, rs)),
+          ev_(m, rs, s.consts.data(), option_values(s, rs, opt), s.memo),
           slots_(ev_.slots()) {}
 
-    static Scratch& prepare(Scratch& s, const RuleSet& rs, const RewriteOptions& opt) {
+    static Scratch& prepare(Scratch& s, const RuleSet& rs) {
         // Every entry is kNoTerm between passes: reset what the last pass set.
         for (uint32_t i : s.memo.consts_set()) s.consts[i] = kNoTerm;
         s.memo.consts_set().clear();
         if (s.consts.size() < rs.consts.size()) s.consts.resize(rs.consts.size(), kNoTerm);
+        s.memo.begin_pass(rs.tnodes.size());
+        return s;
+    }
+
+    // The option values of this pass: the rule set's own without overrides (read in
+    // place), else a copy with the overrides applied.
+    static const double* option_values(Scratch& s, const RuleSet& rs, const RewriteOptions& opt) {
+        if (opt.overrides.empty() && rs.option_defaults.size() == rs.options.size()) return rs.option_defaults.data();
         s.option_values.resize(rs.options.size());
         for (size_t i = 0; i < rs.options.size(); ++i) s.option_values[i] = rs.options[i].value;
         for (auto& [name, value] : opt.overrides) {
@@ -62,25 +75,23 @@ public:
             if (o < 0) throw std::invalid_argument(check_option_overrides(rs, opt.overrides));
             s.option_values[o] = value;
         }
-        s.memo.begin_pass(rs.tnodes.size());
-        return s;
+        return s.option_values.data();
     }
 
     // Computes the state of every closure term reachable from `roots`. Only closure
     // terms are walked: the function graph below them is read by the rules as needed.
     void run(std::span<const TermId> roots) {
         n_ = m_.size();
-        for (TermId id : s_.order) s_.state[id] = kNoState;
-        if (s_.state.size() < n_) {
-            s_.state.resize(n_, kNoState);
-            s_.fbeg.resize(n_);
+        for (TermId id : s_.order) s_.forms[id].state = kNoState;
+        if (s_.forms.size() < n_) {
+            s_.forms.resize(n_);
         }
         s_.order.clear();
         s_.stack.clear();
         nfields_ = 0;
         auto reach = [&](TermId id) {
-            if (s_.state[id] != kNoState || !m_.term(id).is_closure()) return;
-            s_.state[id] = kReached;
+            if (s_.forms[id].state != kNoState || !m_.term(id).is_closure()) return;
+            s_.forms[id].state = kReached;
             s_.stack.push_back(id);
         };
         for (TermId r : roots)
@@ -102,9 +113,9 @@ public:
     }
 
     // Whether the pass gave `id` a normal form.
-    bool has_form(TermId id) const { return id < n_ && s_.state[id] < kReached; }
+    bool has_form(TermId id) const { return id < n_ && s_.forms[id].state < kReached; }
 
-    Operand operand(TermId id) const { return {s_.state[id], s_.fbeg[id]}; }
+    Operand operand(TermId id) const { return {s_.forms[id].state, s_.forms[id].fbeg}; }
 
     // Field i of an operand's normal form: its term if it has one, else its value.
     const Val& field(const Operand& o, size_t i) const { return s_.fields[o.fbeg + i]; }
@@ -179,8 +190,7 @@ private:
                     approximated.push_back("free closure input");
                 break;
         }
-        s_.state[id] = uint16_t(out.state);
-        s_.fbeg[id] = out.fbeg;
+        s_.forms[id] = {uint16_t(out.state), out.fbeg};
     }
 
     // Tries the candidates of a cell in order; the checker guarantees the last one
@@ -310,8 +320,8 @@ public:
     using pointer = const FormField*;
     using reference = FormField;
 
-    FormFieldSource(const Field* field, const Val* value) : field_(field), value_(value) {}
-    FormField operator*() const { return {field_->name, value_->id, value_->c}; }
+    FormFieldSource(const NormalForm& nf, size_t field, const Val* value) : nf_(&nf), field_(field), value_(value) {}
+    FormField operator*() const { return {nf_->field_name(field_), value_->id, value_->c}; }
     FormFieldSource& operator++() {
         ++field_;
         ++value_;
@@ -323,15 +333,16 @@ public:
         return old;
     }
     FormFieldSource& operator+=(difference_type n) {
-        field_ += n;
+        field_ += size_t(n);
         value_ += n;
         return *this;
     }
-    difference_type operator-(const FormFieldSource& o) const { return field_ - o.field_; }
+    difference_type operator-(const FormFieldSource& o) const { return difference_type(field_) - difference_type(o.field_); }
     bool operator==(const FormFieldSource& o) const { return field_ == o.field_; }
 
 private:
-    const Field* field_;
+    const NormalForm* nf_;
+    size_t field_;
     const Val* value_;
 };
 
@@ -377,9 +388,8 @@ NormalFormValue rewrite_in_place(Material& m, const RuleSet& rs, const RewriteOp
         // re-reads both sizes per field. The values are read before the realisation,
         // whose slots they are.
         const Val* values = &pass.field(o, 0);
-        form.fields = std::vector<FormField>(
-            FormFieldSource{nf.fields.data(), values},
-            FormFieldSource{nf.fields.data() + nf.fields.size(), values + nf.fields.size()});
+        form.fields = std::vector<FormField>(FormFieldSource{nf, 0, values},
+                                             FormFieldSource{nf, nf.fields.size(), values + nf.fields.size()});
         m.root = pass.realise(old_root);
         for (ShaderOutput& out : m.outputs)
             if (out.value == old_root) out.value = m.root;

@@ -17,6 +17,8 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "algebra/catalog.h"
@@ -179,6 +181,22 @@ struct NormalForm {
     uint32_t realise_tmpl = 0;  // closure template; slot i = field i
     bool is_null = false;       // realises as the null closure: the empty Sum's state
     SourceLoc loc;
+
+    // Declares the next field (the compiler adds every field through this).
+    void add_field(Field f) {
+        field_name_spans.emplace_back(uint32_t(field_name_chars.size()), uint32_t(f.name.size()));
+        field_name_chars += f.name;
+        fields.push_back(std::move(f));
+    }
+    // fields[i].name, read from a copy of the names side by side: the rewriter names
+    // every field of each rewrite's result (FormField), and read from `fields`, 56
+    // bytes apart, the names cost about a cache line each (a rewrite starts with those
+    // lines cold).
+    std::string_view field_name(size_t i) const {
+        return {field_name_chars.data() + field_name_spans[i].first, field_name_spans[i].second};
+    }
+    std::string field_name_chars;
+    std::vector<std::pair<uint32_t, uint32_t>> field_name_spans;  // (begin, size) in field_name_chars
 };
 
 struct Option {
@@ -221,21 +239,14 @@ struct ChildPattern {
     int state = -1;  // -1: a variable (or `_`) standing for any state
 };
 
+// The members that every rule application reads (Pass::try_rule) come first, side by
+// side: a rewrite starts with the rule set's cache lines cold, and spread over the
+// struct (272 bytes) they cost about five lines per rule tried instead of three.
 struct Rule {
-    std::string name;
-    SourceLoc loc;
     Shape shape = Shape::Leaf;
-    // Leaf: the closures matched (one catalog id, a kind class, or opaque).
-    std::vector<uint32_t> leaf_ids;
-    bool leaf_opaque = false;
-    ChildPattern child[2];
-    std::vector<Binding> binds;
-    std::vector<std::pair<uint16_t, uint32_t>> wheres;  // slot <- template, in order
-    std::vector<Guard> guards;
     int result_state = -1;     // >= 0: a constructor of that normal form
     int passthrough = -1;      // >= 0: the replacement is child k unchanged
-    std::vector<uint32_t> field_tmpls;  // one per field of result_state
-    uint16_t nslots = 0;
+    std::vector<Binding> binds;
     // Set by the optimiser (plan_bindings, binding_plan.cpp) when it applies: `binds`
     // as block copies of the child fields that are bound once, then the other
     // bindings in their order. Empty field_copies: the rewriter runs `binds`.
@@ -246,6 +257,16 @@ struct Rule {
     // in one block before the program runs, which stores only the other fields.
     // Empty: the program stores every field.
     std::vector<Val> const_fields;
+    std::vector<uint32_t> field_tmpls;  // one per field of result_state
+    std::string name;
+    SourceLoc loc;
+    // Leaf: the closures matched (one catalog id, a kind class, or opaque).
+    std::vector<uint32_t> leaf_ids;
+    bool leaf_opaque = false;
+    ChildPattern child[2];
+    std::vector<std::pair<uint16_t, uint32_t>> wheres;  // slot <- template, in order
+    std::vector<Guard> guards;
+    uint16_t nslots = 0;
     bool unconditional() const {
         if (!guards.empty()) return false;
         for (const Binding& b : binds)
@@ -272,6 +293,10 @@ public:
     const Catalog* catalog = nullptr;
     std::vector<NormalForm> states;
     std::vector<Option> options;
+    // Option i's value, side by side for the evaluator (Compiler::options keeps it equal
+    // to options[i].value): a rewrite without overrides reads these in place instead of
+    // copying them from `options`, 56 bytes apart.
+    std::vector<double> option_defaults;
     std::vector<Rule> rules;
     int null_state = -1;
 

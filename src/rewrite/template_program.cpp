@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "rewrite/compiler.h"
+#include "rewrite/register_reuse.h"
 #include "rewrite/template_eval.h"
 #include "rewrite/value_file.h"
 
@@ -228,8 +229,7 @@ private:
             return;
         }
         rs_.tprogram[root] = int32_t(rs_.programs.size());
-        rs_.programs.push_back(seal(result));
-        if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
+        rs_.programs.push_back(seal(result, true));
     }
 
     // A rule's where-bindings, guards and fields as one program, in try_rule's order.
@@ -274,8 +274,7 @@ private:
             return {};
         }
         if (any_const) r.const_fields = std::move(const_fields);
-        if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
-        return seal(0);
+        return seal(0, false);
     }
 
     // A normal form's realisation as one program: the closures of its template and
@@ -297,8 +296,7 @@ private:
             rs_.pargs.resize(pargs_begin);
             return {};
         }
-        if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
-        return seal(result);
+        return seal(result, true);
     }
 
     // Emits the code building closure node x; returns its operand. The walk builds an
@@ -455,8 +453,13 @@ private:
     uint32_t here() const { return uint32_t(rs_.pcode.size()) - begin_; }
     // The program built since begin_, closed by its End (rule_set.h), which is outside
     // the count and the kMaxCode limit: a jump to the end lands on it. An empty program
-    // gets one too, so that running it stops at once.
-    TProgram seal(uint16_t result) {
+    // gets one too, so that running it stops at once. Its registers are renamed so that
+    // those not live at once share one (register_reuse.h); `has_result`: the evaluator
+    // reads `result` after the program (a rule's program has none).
+    TProgram seal(uint16_t result, bool has_result) {
+        std::span<PInstr> code(rs_.pcode.data() + begin_, here());
+        nregs_ = reuse_registers(code, rs_.pargs, has_result ? &result : nullptr, nregs_);
+        if (nregs_ > rs_.pregisters) rs_.pregisters = nregs_;
         const TProgram p{begin_, here(), result};
         push_end();
         return p;

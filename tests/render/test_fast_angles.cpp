@@ -3,8 +3,11 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "render/fast_angles.h"
+#include "render/math.h"
 #include "render/rng.h"
 
 using namespace cl::render;
@@ -34,4 +37,39 @@ TEST_CASE("fast_atan2 and fast_acos: within 3e-7 of libm everywhere", "[sampling
     CHECK(fast_acos(1.0f) == 0.0f);
     CHECK(fast_atan2(0.0f, 0.0f) == 0.0f);
     CHECK(std::fabs(fast_atan2(0.0f, -1.0f)) == Approx(3.14159265f));
+}
+
+TEST_CASE("wrap_turn: u - floor(u) for |u| < 1, and the environment's u qualifies", "[sampling]") {
+    // Bit for bit against u - floor_exact(u) on every 97th float of (-1, 1) and the edges
+    // (all 2^31 of them were checked once off-line, FTZ/DAZ off and on).
+    auto bits = [](float f) {
+        uint32_t b;
+        std::memcpy(&b, &f, sizeof b);
+        return b;
+    };
+    int checked = 0;
+    for (uint32_t b = 0; b < 0x3f800000u; b += 97)
+        for (uint32_t sign : {0u, 0x80000000u}) {
+            float u;
+            const uint32_t ub = b | sign;
+            std::memcpy(&u, &ub, sizeof u);
+            REQUIRE(bits(wrap_turn(u)) == bits(u - floor_exact(u)));
+            ++checked;
+        }
+    for (float u : {0.0f, -0.0f, 1e-45f, -1e-45f, 0.5f, -0.5f, std::nextafter(1.0f, 0.0f),
+                    std::nextafter(-1.0f, 0.0f), -0.50000006f})
+        CHECK(bits(wrap_turn(u)) == bits(u - floor_exact(u)));
+    CHECK(std::isnan(wrap_turn(std::nanf(""))));
+    CHECK(checked > 20000000);
+    // |fast_atan2| <= float(pi), so the environment's u = fast_atan2 / 2 pi is inside (-1, 1).
+    Rng rng(3, 1);
+    for (int i = 0; i < 100000; ++i) {
+        const float y = 2.0f * rng.next() - 1.0f, x = 2.0f * rng.next() - 1.0f;
+        for (float s : {1.0f, -1.0f}) {
+            CHECK(std::fabs(fast_atan2(s * y, x)) <= kPi);
+            CHECK(std::fabs(fast_atan2(y, s * x) * (1.0f / kTwoPi)) < 1.0f);
+        }
+    }
+    for (float y : {0.0f, -0.0f, 1.0f, -1.0f})
+        for (float x : {0.0f, -0.0f, 1.0f, -1.0f, -1e-30f}) CHECK(std::fabs(fast_atan2(y, x)) <= kPi);
 }

@@ -39,15 +39,19 @@ std::string two_spheres(const std::string& fast, const std::string& reference,
 // The block renderer's batched roots (ClosurePlan::evaluate_roots over many points) of
 // the texel shortcut: bit for bit what shade() computes at each point alone, with the
 // points the shortcut declines (UVs beyond its range, NaN) taken by the evaluator.
+// The first 150 points have barycentrics up to 3x outside their triangle (UVs beyond
+// [0, 1]); the last 150 lie inside theirs, so that runs of four interior points take
+// the packed lookups (bilerp4.h) for RGB files.
 void check_batch_matches_points(const World& w, size_t tris, Rng& rng) {
     const ClosurePlan& plan = w.plan(0);
     std::vector<ShadingPoint> points;
-    for (int k = 0; k < 150; ++k) {
+    for (int k = 0; k < 300; ++k) {
         Hit h;
         h.object = 0;
         h.prim = uint32_t(std::min<size_t>(size_t(rng.next() * float(tris)), tris - 1));
-        h.b1 = 6.0f * rng.next() - 2.5f;
-        h.b2 = 6.0f * rng.next() - 2.5f;
+        const float spread = k < 150 ? 6.0f : 0.5f, shift = k < 150 ? 2.5f : 0.0f;
+        h.b1 = spread * rng.next() - shift;
+        h.b2 = spread * rng.next() - shift;
         points.push_back(w.shading_point(h, Vec3(0, 0, -1)));
     }
     points[7].u = 3e6f;

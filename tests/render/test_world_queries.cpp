@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstring>
+#include <filesystem>
 #include <vector>
 
 #include "render/renderer.h"
@@ -126,6 +127,58 @@ TEST_CASE("world: a shading point written into a used slot equals a fresh one", 
     }
     CHECK(with_params > 50);
     CHECK(without > 50);
+}
+
+TEST_CASE("world: a texture-only plan's shading points carry u, v but no tangents", "[world]") {
+    // The sphere's plan is texture(u, v) lookups only (reads_texels): it reads no dPdu,
+    // dPdv, so shading_point skips them; the ground's program reads dPdu, so it gets them.
+    // The texture beside the scene file (the allowed texture root).
+    const auto dir = std::filesystem::temp_directory_path() / "cl_test_render";
+    std::filesystem::create_directories(dir);
+    std::filesystem::copy_file(CL_SHARED_DIR "/reference/textures/quadrants_8x8.exr", dir / "world_quadrants.exr",
+                               std::filesystem::copy_options::overwrite_existing);
+    const std::string tex = "texture(\\\"world_quadrants.exr\\\", u, v) * diffuse(N)";
+    auto l = cl::test::load_world(
+        cl::test::write_scene("world_tangents.json", two_objects_and_a_light(tex, "dot(dPdu, dPdu) * diffuse(N)")));
+    INFO(l->diag.format_all());
+    REQUIRE(l->world);
+    const World& w = *l->world;
+    REQUIRE(w.plan(0).reads_texels());
+    CHECK(w.plan(0).reads_surface_params());
+    CHECK_FALSE(w.plan(0).reads_surface_tangents());
+    CHECK(w.plan(1).reads_surface_tangents());
+    Rng rng(4, 2);
+    ShadeScratch scratch;
+    int sphere = 0, ground = 0;
+    for (int k = 0; k < 400; ++k) {
+        const Vec3 o(0, 1.5f, 5), d = normalize(Vec3(0.8f * rng.next() - 0.4f, -0.6f * rng.next(), -1));
+        Hit hit;
+        if (!w.intersect(o, d, std::numeric_limits<float>::infinity(), hit) || hit.object > 1) continue;
+        ShadingPoint used;
+        used.dPdu = used.dPdv = Vec3(3, -2, 1);
+        w.shading_point(hit, d, used);
+        ShadingPoint sp = w.shading_point(hit, d);
+        CHECK(same_bits(used, sp));
+        if (hit.object == 0) {
+            ++sphere;
+            CHECK((sp.u != 0 || sp.v != 0));
+            CHECK((is_black(sp.dPdu) && is_black(sp.dPdv)));
+            // The plan truly ignores them: made-up tangents shade to the same bits.
+            Bsdf a, b;
+            w.plan(0).shade(sp, scratch, a);
+            sp.dPdu = Vec3(1, 2, 3), sp.dPdv = Vec3(-4, 5, 6);
+            w.plan(0).shade(sp, scratch, b);
+            REQUIRE(a.size() == b.size());
+            for (size_t i = 0; i < a.size(); ++i)
+                for (int c = 0; c < 3; ++c) CHECK(a.weight(i)[c] == b.weight(i)[c]);
+        } else {
+            ++ground;
+            CHECK(dot(sp.dPdu, sp.dPdu) == Approx(64.0f));  // the quad's edge_u, 8 long
+            CHECK(dot(sp.dPdv, sp.dPdv) == Approx(64.0f));
+        }
+    }
+    CHECK(sphere > 50);
+    CHECK(ground > 50);
 }
 
 TEST_CASE("world: has_varying_plan says whether any object's plan needs roots", "[world]") {
