@@ -2,15 +2,18 @@
 // thread, per corpus and per target. Prints, for each:
 //   rewrite alone (hot)   rewrite_in_place on a fresh copy of the parsed input (the copy
 //                         is not timed; every repetition rewrites from scratch), by the
-//                         wall clock and by the thread's CPU time (which includes its
-//                         clock's own system call, a few tenths of a microsecond)
+//                         wall clock (no system call in or just before the timed region),
+//                         and in a second loop by the thread's CPU time (which includes
+//                         its clock's own system call, a few tenths of a microsecond)
 //   copy+rewrite (hot)    rw::rewrite(), which copies the input arena first
 //   parse+rewrite+emit    load_shader_file + rewrite + emit_osl
 // as the median and p95 over materials of each material's median over repetitions, and
 // the ratio to the 1 ms per material of Kettner 2017 (2.6 GHz Core i7). The goal of
 // issue 3 is a rewrite-alone median of at most 2 us (>= 500x the paper).
 // Ends with the process CPU time and the load average, since the wall-clock medians
-// of a shared machine are pessimistic.
+// of a shared machine are pessimistic. The rewrite-alone median is also printed in
+// cycles of the core clock measured around each target's loops (core_clock.h),
+// comparable across days.
 //
 // Usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--target NAME] [--dump FILE]
 //                      [--dump-canonical FILE] [--times FILE] [CORPUS...]
@@ -42,6 +45,7 @@
 #include <unistd.h>
 
 #include "canonical_dump.h"
+#include "core_clock.h"
 #include "emit/emit_osl.h"
 #include "frontend/frontend.h"
 #include "rewrite/rewriter.h"
@@ -51,6 +55,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kPaperUs = 1000.0;  // Kettner 2017: 1-2 ms per material; the anchor is 1 ms
+constexpr double kPaperGhz = 2.6;    // the paper's 2.6 GHz Core i7: 1 ms is 2.6 M cycles
+double g_core_ghz = 0;               // this run's core clock (core_clock.h), 0 if unknown
 const char* const kTargets[] = {"diffuse", "glossy_diffuse", "metallic_roughness"};
 
 double us_since(Clock::time_point t0) { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); }
@@ -164,18 +170,28 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
             diag.print(stderr);
             return false;
         }
+        // The clock around this target's loops, as the mean of before and after: it
+        // drifts within a run as other guests take the host.
+        const double ghz_before = g_core_ghz > 0 ? cl::bench::core_ghz() : 0;
         std::vector<double> hot, hot_cpu, hot_copy, full;
         size_t terms = 0;
         cl::rw::RewriteOptions opt;
         std::vector<double> t_hot(size_t(set.reps)), t_cpu(size_t(set.reps)), t_copy(size_t(set.reps)), t_full(size_t(set.full_reps));
         for (const Input& in : inputs) {
             terms += in.material->size();
+            // The wall clock and the CPU clock in separate loops: the CPU clock is a system
+            // call, and one just before the wall-timed rewrite would charge it the
+            // kernel's return-stack refill and the cache lines the call evicts.
             for (int r = 0; r < set.reps; ++r) {
                 cl::Material m = *in.material;  // untimed: every repetition rewrites a fresh input
-                double c0 = thread_cpu_us();
                 auto t0 = Clock::now();
                 cl::rw::rewrite_in_place(m, *rs, opt);
                 t_hot[size_t(r)] = us_since(t0);
+            }
+            for (int r = 0; r < set.reps; ++r) {
+                cl::Material m = *in.material;
+                double c0 = thread_cpu_us();
+                cl::rw::rewrite_in_place(m, *rs, opt);
                 t_cpu[size_t(r)] = thread_cpu_us() - c0;
             }
             for (int r = 0; r < set.reps; ++r) {
@@ -214,6 +230,16 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
         std::printf("  %s on %s (%zu rules, %zu materials, mean %.0f terms per input arena)\n", name, corpus.c_str(),
                     rs->rules.size(), inputs.size(), double(terms) / double(inputs.size()));
         print_row("rewrite alone (hot)", hot);
+        if (g_core_ghz > 0) {
+            // The same median in cycles of this run's clock, against the paper's 1 ms in
+            // cycles of its 2.6 GHz: the machine-independent form of the 500x goal
+            // (2 us at 2.6 GHz = 5,200 cycles).
+            const double ghz_after = cl::bench::core_ghz(), ghz = 0.5 * (ghz_before + ghz_after);
+            double cycles = percentile(hot, 0.5) * 1e-6 * ghz * 1e9;
+            std::printf("    %-22s median %8.0f cycles at %.2f GHz (%.2f before, %.2f after)   paper 2.6 M cycles / "
+                        "median = %.1fx\n", "  same, in cycles", cycles, ghz, ghz_before, ghz_after,
+                        kPaperUs * 1e-6 * kPaperGhz * 1e9 / cycles);
+        }
         print_row("  same, thread CPU time", hot_cpu);
         print_row("copy+rewrite (hot)", hot_copy);
         if (set.full) print_row("parse+rewrite+emit", full);
@@ -260,6 +286,9 @@ int main(int argc, char** argv) {
     std::printf("bench_rewrite: %d reps (rewrite), %d reps (parse+rewrite+emit), 1 thread; anchor: the paper's %.0f us\n",
                 set.reps, set.full_reps, kPaperUs);
     print_load("at start");
+    g_core_ghz = cl::bench::core_ghz();
+    std::printf("core clock at start: %.2f GHz (dependent adds, best of 7; each target's cycle figure uses the "
+                "mean of its own before and after)\n", g_core_ghz);
     std::unique_ptr<FILE, int (*)(FILE*)> dump(nullptr, &std::fclose);
     if (!set.dump.empty() && !(dump = {std::fopen(set.dump.c_str(), "w"), &std::fclose})) {
         std::fprintf(stderr, "bench_rewrite: cannot write %s\n", set.dump.c_str());
@@ -293,5 +322,6 @@ int main(int argc, char** argv) {
     double sys = double(ru.ru_stime.tv_sec) + double(ru.ru_stime.tv_usec) * 1e-6;
     std::printf("\nprocess CPU time: user %.2f s, sys %.2f s; wall %.2f s\n", user, sys, us_since(wall0) * 1e-6);
     print_load("at end");
+    std::printf("core clock at end: %.2f GHz\n", cl::bench::core_ghz());
     return 0;
 }

@@ -5,8 +5,9 @@
 # For each target (default: all three) it runs bench_rewrite twice on the target's fixed
 # manifest of the materials around the median (manifests/mid_TARGET.txt), differing only
 # in --reps, collecting only inside rewrite_in_place. Each repetition calls
-# rewrite_in_place twice per material (the hot loop and the copy+rewrite loop), so
-#   per rewrite = (Ir(R2) - Ir(R1)) / (2 * (R2 - R1) * materials).
+# rewrite_in_place three times per material (the wall-clock loop, the CPU-time loop and
+# the copy+rewrite loop), so
+#   per rewrite = (Ir(R2) - Ir(R1)) / (3 * (R2 - R1) * materials).
 # Needs valgrind. Prints one line per target.
 set -euo pipefail
 BIN=${1:?usage: rewrite_instructions.sh BENCH_REWRITE [TARGET...]}
@@ -31,5 +32,5 @@ for T in "${TARGETS[@]}"; do
   I1=$(awk '/^summary:/{print $2; exit}' "$tmp/cg.$R1")
   I2=$(awk '/^summary:/{print $2; exit}' "$tmp/cg.$R2")
   awk -v t="$T" -v n="$N" -v a="$I1" -v b="$I2" -v r1=$R1 -v r2=$R2 \
-    'BEGIN { printf "%-20s %d materials  %.1f instructions per rewrite\n", t, n, (b - a) / (2 * (r2 - r1) * n) }'
+    'BEGIN { printf "%-20s %d materials  %.1f instructions per rewrite\n", t, n, (b - a) / (3 * (r2 - r1) * n) }'
 done
