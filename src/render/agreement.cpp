@@ -110,6 +110,13 @@ CaseAgreement compare_to_reference(const ReferenceCase& c, const std::vector<Ima
     size_t k = passes.size();
     double sum = 0;
     size_t count = 0;
+    // The reference's own rounding: Mitsuba sums its samples in float32, so a pixel's
+    // mean carries about sqrt(spp) * 2^-24 of relative rounding error (1.3e-6 measured
+    // on env_direct_view's constant R = 2 texels, against 3.8e-6 for 4096 spp). Without
+    // it, a channel that is noiseless in both images (se 0 in the reference, ~0 over our
+    // passes) divides that rounding by ~0: at 4096 spp env_direct_view's chi2 read 3.35
+    // and env_mirror's 2.67, with it 0.76 and 0.93. Far below a one-pixel shift's error.
+    const double round_rel = std::sqrt(double(std::max(c.spp, 1))) * 0x1p-24;
     for (int y = 0; y < c.height; ++y)
         for (int x = 0; x < c.width; ++x) {
             if (!in_regions.empty() && !in_regions[size_t(y) * c.width + x]) continue;
@@ -120,9 +127,10 @@ CaseAgreement compare_to_reference(const ReferenceCase& c, const std::vector<Ima
                 for (size_t p = 0; p < k; ++p) m2 += (passes[p].at(x, y)[ch] - mu) * (passes[p].at(x, y)[ch] - mu);
                 double se2 = k > 1 ? m2 / double(k - 1) / double(k) : 0.0;
                 double ref_se = c.stderr_image.at(x, y)[ch];
-                double s2 = se2 + ref_se * ref_se;
+                const double ref_v = c.image.at(x, y)[ch], round = round_rel * std::fabs(ref_v);
+                double s2 = se2 + ref_se * ref_se + round * round;
                 if (!(s2 > 0)) continue;
-                double d = mu - c.image.at(x, y)[ch];
+                double d = mu - ref_v;
                 sum += d * d / s2;
                 ++count;
             }
