@@ -146,8 +146,8 @@ Rgb Bsdf::eval_mixture(Vec3 wi, Vec3 wo, float* pdf) const {
     return finish_eval(f, p, pdf);
 }
 
+// Two or more lobes here: sample() takes a lone lobe itself.
 bool Bsdf::sample_mixture(Vec3 wi, float u_select, Vec3 u, BsdfSample& s) const {
-    if (count_ == 1) return sample_lone(wi, u, s);
     if (!(total_select_ > 0)) return false;
     size_t pick = count_;
     float acc = 0;

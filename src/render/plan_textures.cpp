@@ -51,6 +51,7 @@ std::optional<PlanTextures> PlanTextures::recognise(const eval::Program& program
     const eval::Program::Impl& p = *program.impl();
     const uint32_t in_u = p.input_base() + eval::kInU, in_v = p.input_base() + eval::kInV;
     PlanTextures pt;
+    pt.bounded_ = true;  // until a result channel's texels (or fill) exceed kBound
     for (const eval::Instr& ins : p.code) {
         if (ins.op == uint16_t(eval::Opc::Store)) {
             // The stored register must be a lookup's result.
@@ -95,15 +96,14 @@ std::optional<PlanTextures> PlanTextures::recognise(const eval::Program& program
         for (int c = 0; c < td.channels; ++c) {
             int src = o.firstchannel + c;
             if (lk.planes.channels == 1 && o.firstchannel == 0) src = 0;
-            lk.src[c] = src < lk.planes.channels ? src : -1;
-            lk.chan[c] = lk.src[c] < 0 ? nullptr : lk.planes.plane[lk.src[c]];
+            const bool from_file = src < lk.planes.channels;
+            lk.chan[c] = from_file ? lk.planes.plane[src] : nullptr;
             lk.dest[c] = ins.d[c];
-            lk.bounded = lk.bounded && within(lk.src[c] < 0 ? lk.fill : magnitude[size_t(lk.src[c])], kBound);
+            pt.bounded_ = pt.bounded_ && within(from_file ? magnitude[size_t(src)] : lk.fill, kBound);
         }
         pt.lookups_.push_back(lk);
     }
     if (pt.lookups_.empty()) return std::nullopt;
-    pt.bounded_ = std::all_of(pt.lookups_.begin(), pt.lookups_.end(), [](const Lookup& lk) { return lk.bounded; });
     const Lookup& first = pt.lookups_[0];
     pt.direct_ = pt.bounded_ && pt.lookups_.size() == 1 && pt.stores_.size() == size_t(first.channels);
     for (size_t k = 0; k < pt.stores_.size() && pt.direct_; ++k)

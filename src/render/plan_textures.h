@@ -42,11 +42,9 @@ private:
         eval::TextureCache::Planes planes;
         WrapMode swrap = WrapMode::Black, twrap = WrapMode::Black;
         int channels = 3;         // 1 or 3 results
-        int src[3] = {0, 0, 0};   // plane of each result, -1: the fill value
         float fill = 0;
         uint32_t dest[3] = {0, 0, 0};  // the program registers it writes
-        bool bounded = true;  // every result channel's texels (or fill) within kBound
-        // Each result's plane (planes.plane[src[c]]), null for the fill value.
+        // Each result's plane of `planes`, null for the fill value.
         const float* chan[3] = {nullptr, nullptr, nullptr};
     };
     struct Store {

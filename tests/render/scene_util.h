@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include "frontend/frontend.h"
@@ -40,6 +41,20 @@ inline std::string write_scene(const std::string& name, const std::string& text)
     auto p = dir / name;
     std::ofstream(p) << text;
     return p.string();
+}
+
+// A w x h float RGB EXR of `texels` (3 per texel, rows from the top) in the same folder
+// as write_scene's files, so a scene there can name it relative to its root.
+inline std::string write_rgb_exr(const std::string& name, int w, int h, const std::vector<float>& texels) {
+    auto dir = std::filesystem::temp_directory_path() / "cl_test_render";
+    std::filesystem::create_directories(dir);
+    const std::string file = (dir / name).string();
+    auto out = OIIO::ImageOutput::create(file);
+    REQUIRE(out);
+    REQUIRE(out->open(file, OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT)));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, texels.data()));
+    out->close();
+    return file;
 }
 
 struct LoadedWorld {

@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include "scene_util.h"
@@ -21,16 +20,8 @@ TEST_CASE("flat plans with texture weights: clamped weights and emission", "[pla
     texels[3 * 5 + 0] = 3.0f;
     texels[3 * 5 + 1] = -2.0f;  // a negative weight channel: clamped to 0
     texels[3 * 5 + 2] = 0.25f;
-    const auto dir = std::filesystem::temp_directory_path() / "cl_test_render";
-    std::filesystem::create_directories(dir);
-    const std::string file = (dir / "flat_weights_4x4.exr").string();
-    {
-        auto out = OIIO::ImageOutput::create(file);
-        REQUIRE(out);
-        REQUIRE(out->open(file, OIIO::ImageSpec(kW, kH, 3, OIIO::TypeDesc::FLOAT)));
-        REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, texels.data()));
-        out->close();
-    }
+    const std::filesystem::path dir =
+        std::filesystem::path(cl::test::write_rgb_exr("flat_weights_4x4.exr", kW, kH, texels)).parent_path();
     const std::string tex = R"(texture(\"flat_weights_4x4.exr\", u, v, \"wrap\", \"clamp\"))";
     const std::string scene = fmt::format(R"json({{
   "root": "{}",

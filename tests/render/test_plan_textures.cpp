@@ -129,16 +129,8 @@ TEST_CASE("plan texel lookups still scrub a file with non-finite texels", "[plan
     texels[3 * (1 * kW + 1) + 1] = inf;
     texels[3 * (2 * kW + 2) + 2] = 3e38f;  // beyond the shortcut's bound, finite
     texels[3 * (2 * kW + 3) + 2] = 3e38f;
-    const auto dir = std::filesystem::temp_directory_path() / "cl_test_render";
-    std::filesystem::create_directories(dir);
-    const std::string file = (dir / "nonfinite_4x4.exr").string();  // under the scene's root
-    {
-        auto out = OIIO::ImageOutput::create(file);
-        REQUIRE(out);
-        REQUIRE(out->open(file, OIIO::ImageSpec(kW, kH, 3, OIIO::TypeDesc::FLOAT)));
-        REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, texels.data()));
-        out->close();
-    }
+    const std::filesystem::path dir =  // the scene's root
+        std::filesystem::path(cl::test::write_rgb_exr("nonfinite_4x4.exr", kW, kH, texels)).parent_path();
     const std::string expr = "texture(\\\"nonfinite_4x4.exr\\\", u, v, \\\"wrap\\\", \\\"clamp\\\") * diffuse(N)";
     auto l = cl::test::load_world(
         cl::test::write_scene("plan_tex_nonfinite.json", two_spheres(expr, expr, dir.string())));

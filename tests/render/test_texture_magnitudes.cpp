@@ -9,7 +9,6 @@
 #include <limits>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include "eval/texture.h"
@@ -26,15 +25,7 @@ std::string write_texture(const std::string& name, float r_peak, float g_peak, f
     texels[3 * 5 + 0] = r_peak;   // texel (1, 1), red
     texels[3 * 14 + 1] = g_peak;  // texel (2, 3), green
     texels[3 * 7 + 2] = b_odd;    // texel (3, 1), blue
-    const auto dir = std::filesystem::temp_directory_path() / "cl_test_render";
-    std::filesystem::create_directories(dir);
-    const std::string file = (dir / name).string();
-    auto out = OIIO::ImageOutput::create(file);
-    REQUIRE(out);
-    REQUIRE(out->open(file, OIIO::ImageSpec(kW, kH, 3, OIIO::TypeDesc::FLOAT)));
-    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, texels.data()));
-    out->close();
-    return file;
+    return cl::test::write_rgb_exr(name, kW, kH, texels);
 }
 
 // Two spheres whose materials read `file` (a name in the test folder) with different
