@@ -1,6 +1,7 @@
 #pragma once
 // Helpers of the image tests: load a reference case's scene (tests/reference/<case>.json)
 // and render it as independent passes, whole or as crops around its regions.
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -75,6 +76,66 @@ inline std::vector<render::ImageRgb> render_passes(const render::World& world, i
         }
         out.push_back(std::move(acc));
     }
+    return out;
+}
+
+// A test-only region of the reference image where a one-pixel shift shows: the 16 x 8
+// window (stride 4) whose horizontal neighbour differences are largest against the
+// reference's own noise. The cases' regions sit inside uniform patches (quadrant
+// interiors, flat ground), where a shifted image looks the same; this window crosses an
+// edge instead. Its mean and standard error come from the reference image and its
+// standard-error map.
+inline render::ReferenceRegion edge_probe(const render::ReferenceCase& c) {
+    constexpr int kW = 16, kH = 8, kStride = 4;
+    const render::ImageRgb& im = c.image;
+    const render::ImageRgb& se = c.stderr_image;
+    double best = -1;
+    render::ReferenceRegion r;
+    r.name = "edge_probe";
+    for (int y0 = 0; y0 + kH <= im.height; y0 += kStride)
+        for (int x0 = 0; x0 + kW <= im.width; x0 += kStride) {
+            double score = 0;
+            for (int y = y0; y < y0 + kH; ++y)
+                for (int x = x0; x + 1 < x0 + kW; ++x)
+                    for (int ch = 0; ch < 3; ++ch) {
+                        const double a = im.at(x, y)[ch], b = im.at(x + 1, y)[ch], d = b - a;
+                        const double s1 = se.at(x, y)[ch], s2 = se.at(x + 1, y)[ch];
+                        // A relative floor of 1 %: pixels that are noiseless in the
+                        // reference (black, or seen directly) are not noiseless in ours.
+                        const double floor = 0.01 * (std::abs(a) + std::abs(b)) / 2;
+                        score += d * d / (s1 * s1 + s2 * s2 + floor * floor + 1e-12);
+                    }
+            if (score > best) {
+                best = score;
+                r.x0 = x0, r.y0 = y0, r.x1 = x0 + kW, r.y1 = y0 + kH;
+            }
+        }
+    render::Rgb sum{0, 0, 0}, var{0, 0, 0};
+    for (int y = r.y0; y < r.y1; ++y)
+        for (int x = r.x0; x < r.x1; ++x)
+            for (int ch = 0; ch < 3; ++ch) {
+                sum[ch] += im.at(x, y)[ch];
+                var[ch] += se.at(x, y)[ch] * se.at(x, y)[ch];
+            }
+    const float n = float(kW * kH);
+    for (int ch = 0; ch < 3; ++ch) {
+        r.ref_mean[ch] = sum[ch] / n;
+        r.ref_se[ch] = std::sqrt(var[ch]) / n;
+    }
+    return r;
+}
+
+// `passes` moved one pixel to the left inside each crop: pixel (x, y) takes the value
+// of (x + 1, y), and a crop's last column keeps its own. What a misregistered camera or
+// a half-pixel error in the ray generation does to an image, for the test that the
+// pixel chi2 notices it.
+inline std::vector<render::ImageRgb> shifted_one_pixel(const std::vector<render::ImageRgb>& passes,
+                                                       const std::vector<Rect>& crops) {
+    std::vector<render::ImageRgb> out = passes;
+    for (size_t k = 0; k < passes.size(); ++k)
+        for (const Rect& r : crops)
+            for (int y = r.y0; y < r.y1; ++y)
+                for (int x = r.x0; x + 1 < r.x1; ++x) out[k].set(x, y, passes[k].at(x + 1, y));
     return out;
 }
 

@@ -1,6 +1,7 @@
 // Agreement with the Mitsuba 3 reference images (../shared/reference), at reduced cost:
-// every case's regions rendered as crops, region means compared within noise
-// (tolerances.h). The hidden test "[.full]" renders the whole film of every case and
+// every case's regions, plus a window across an edge (edge_probe), rendered as crops;
+// region means compared within noise, and the pixel chi2 checked both as rendered and,
+// to show it would catch a misregistered image, one pixel off (tolerances.h). The hidden test "[.full]" renders the whole film of every case and
 // prints the agreement table (tests/reference/check_all.sh runs it).
 #include <catch2/catch.hpp>
 
@@ -42,6 +43,12 @@ TEST_CASE("reference cases: region means agree with Mitsuba at reduced cost", "[
                 crops.push_back({r.x0, r.y0, r.x1, r.y1});
                 names.push_back(r.name);
             }
+            // Plus a window across an edge, where the shift check below can see a shift.
+            ref.regions.push_back(edge_probe(ref));
+            const render::ReferenceRegion& probe = ref.regions.back();
+            crops.push_back({probe.x0, probe.y0, probe.x1, probe.y1});
+            names.push_back(probe.name);
+            INFO(name << ": edge probe [" << probe.x0 << ", " << probe.x1 << ") x [" << probe.y0 << ", " << probe.y1 << ")");
             auto passes = render_passes(*s->world, kReducedSpp, kReducedPasses, crops);
             auto a = render::compare_to_reference(ref, passes, kRelTol, kReducedZ, names);
             if (!a.pass || std::getenv("CL_REF_PRINT")) print_regions(name, a);  // the table on demand
@@ -57,6 +64,16 @@ TEST_CASE("reference cases: region means agree with Mitsuba at reduced cost", "[
             INFO(name << ": pixel chi2 " << a.pixel_chi2 << " over " << a.chi2_pixels << " pixels");
             CHECK(a.chi2_pixels > 0);
             CHECK(a.pixel_chi2 <= kPixelChi2Max);
+            // The same passes one pixel off must fail that bound, or the chi2 could not tell
+            // a misregistered image from noise (the edge probe is where it can). Only the
+            // furnace is exempt: its image is uniform, so a shift changes nothing.
+            if (name != "furnace_diffuse_0p5") {
+                auto moved = render::compare_to_reference(ref, shifted_one_pixel(passes, crops), kRelTol, kReducedZ, names);
+                INFO(name << ": pixel chi2 one pixel off " << moved.pixel_chi2);
+                if (std::getenv("CL_REF_PRINT"))
+                    std::printf("%-26s pixel chi2 %.3f, one pixel off %.3f\n", name.c_str(), a.pixel_chi2, moved.pixel_chi2);
+                CHECK(moved.pixel_chi2 > kShiftedChi2Min);
+            }
         }
     }
 }

@@ -18,10 +18,15 @@ constexpr double kReducedZ = 4.5;
 // Per-pixel chi2 of the reduced test (mean of (ours - ref)^2 / (se_ours^2 + se_ref^2)
 // over the regions' pixels). With our standard error from kReducedPasses passes, d / se
 // is a Student t with k - 1 = 7 dof when our noise dominates, so pure noise gives up to
-// E[t^2] = (k - 1) / (k - 3) = 1.4 (measured 1.20-1.55 over the 14 cases); the bound
-// leaves 1.5x for the heavy tails of highlights. Shifting our image by one pixel gives
-// 3.3 to 3000 (every case fails except the uniform furnace).
+// E[t^2] = (k - 1) / (k - 3) = 1.4 (measured 0.74-1.69 over the 14 cases, the edge
+// probe included); the bound leaves 1.5x for the heavy tails of highlights.
 constexpr double kPixelChi2Max = 1.5 * double(kReducedPasses - 1) / double(kReducedPasses - 3);
+// The same passes moved one pixel (shifted_one_pixel) must exceed this. The cases' own
+// regions sit in uniform patches, where a shift is invisible (uv_quad_quadrants gave
+// 1.21, the two area cases 1.78 and 2.00: under kPixelChi2Max, so a misregistered
+// image would have passed); with the edge probe (reference_util.h) every case but the
+// uniform furnace gives 16 to 2200. 4x the bound: a shift is caught with room to spare.
+constexpr double kShiftedChi2Min = 4 * kPixelChi2Max;
 
 // Full check (tests/reference/check_all.sh): the criterion.
 constexpr double kFullZ = 3.0;
