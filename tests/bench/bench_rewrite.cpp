@@ -142,6 +142,11 @@ std::vector<Input> load_corpus(const std::string& corpus, const Settings& set) {
         cl::Diagnostics diag(sm);
         auto m = cl::load_shader_file(f, sm, diag);
         if (!m || m->root == cl::kNoTerm) {
+            // Named, with the front-end's first diagnostic, so a file that stops parsing
+            // is seen, not only counted.
+            std::string why = m ? "it sets no closure" : diag.format_all();
+            if (const size_t eol = why.find('\n'); eol != std::string::npos) why.resize(eol);
+            std::fprintf(stderr, "bench_rewrite: skipped %s: %s\n", f.c_str(), why.empty() ? "not loaded" : why.c_str());
             ++failed;
             continue;
         }
