@@ -15,7 +15,7 @@ struct Behaviour {
 
 const Behaviour kShared[] = {
     {"diffuse(N)", "diffuse(N)"},
-    {"oren_nayar(N, 1)", "color(0.62406) * diffuse(N)"},
+    {"oren_nayar(N, 1)", "color(0.63754) * diffuse(N)"},
     {"oren_nayar_diffuse_bsdf(N, color(0.5), 1, energy_compensation = 1)", "color(0.5) * diffuse(N)"},
     {"burley_diffuse_bsdf(N, color(0.8), 0.333333)", "color(0.8) * diffuse(N)"},
     {"diffuse_toon(N, 0.5, 0)", "color(0.5) * diffuse(N)"},

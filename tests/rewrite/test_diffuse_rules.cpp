@@ -1,12 +1,14 @@
 // One line per rule behaviour of rules/diffuse.rules: input -> expected output.
 // Reference numbers: Favg(1.5) = 0.5 / 5.58674 = 0.089497 (so 1 - Favg = 0.910503);
 // conductor F0 of n = 0.2, k = 3: 9.64 / 10.44 = 0.92337, its Schlick average
-// 0.92337 + 0.07663 / 21 = 0.92702; Oren-Nayar A(1) = 1 - 0.5 / 1.33 = 0.62406.
+// 0.92337 + 0.07663 / 21 = 0.92702; Oren-Nayar white-sky albedos (A + 0.21396 B): Fujii's
+// form at s = 1, (1 + 0.21396) / 1.9041297 = 0.63754; MaterialX's at roughness 1,
+// 1 - 0.5 / 1.33 + 0.21396 * 0.45 / 1.09 = 0.71239 (times albedo 0.5: 0.35620).
 #include "rewrite_check.h"
 
 TEST_CASE("diffuse: diffuse-like lobes keep their albedo", "[rewrite][diffuse]") {
     CHECK_REWRITES("oren_nayar(N, 0)", "diffuse", "diffuse(N)");
-    CHECK_REWRITES("oren_nayar_diffuse_bsdf(N, color(0.5), 1)", "diffuse", "color(0.31203) * diffuse(N)");
+    CHECK_REWRITES("oren_nayar_diffuse_bsdf(N, color(0.5), 1)", "diffuse", "color(0.35620) * diffuse(N)");
     CHECK_REWRITES("burley_diffuse_bsdf(N, color(1), 1)", "diffuse", "color(1.09751) * diffuse(N)");
     CHECK_REWRITES("diffuse_toon(N, 1, 0)", "diffuse", "diffuse(N)");
     CHECK_REWRITES("subsurface(1.4, 0, color(1), color(0.7, 0.5, 0.4))", "diffuse", "color(0.7, 0.5, 0.4) * diffuse(N)");
@@ -74,7 +76,9 @@ TEST_CASE("diffuse: n-ary sums have no argument limit", "[rewrite][diffuse]") {
     CHECK(o.form.name == "Diffuse");
     float v[3];
     REQUIRE(o.material->const_value(o.form.fields[0].term, v));
-    // Mean of A(sigma) over sigma = 0..39: dominated by A -> 0.5 for large sigma.
-    CHECK(v[0] > 0.5f);
-    CHECK(v[0] < 0.6f);
+    // The mean of the 40 lobes' white-sky albedos (1 + 0.21396 s) / (1 + 0.9041297 s),
+    // s = 0..39: each weight 0.025 is applied, none dropped by an argument limit.
+    double want = 0;
+    for (int i = 0; i < 40; ++i) want += 0.025 * (1 + 0.21396 * i) / (1 + 0.9041297 * i);
+    CHECK(v[0] == Approx(want).epsilon(1e-5));
 }

@@ -14,8 +14,8 @@ TEST_CASE("metallic_roughness: a diffuse lobe realises as a plain diffuse", "[re
 }
 
 TEST_CASE("metallic_roughness: diffuse-like lobes give the base colour", "[rewrite][metallic_roughness]") {
-    CHECK_FIELDS("oren_nayar(N, 1)", kMR, "Surface", {"base_color", "0.62406"}, {"metallic", "0"}, {"specular", "0"});
-    CHECK_FIELDS("oren_nayar_diffuse_bsdf(N, color(0.5), 1)", kMR, "Surface", {"base_color", "0.31203"});
+    CHECK_FIELDS("oren_nayar(N, 1)", kMR, "Surface", {"base_color", "0.63754"}, {"metallic", "0"}, {"specular", "0"});
+    CHECK_FIELDS("oren_nayar_diffuse_bsdf(N, color(0.5), 1)", kMR, "Surface", {"base_color", "0.35620"});
     CHECK_FIELDS("burley_diffuse_bsdf(N, color(0.8), 0.333333)", kMR, "Surface", {"base_color", "0.8"});
     CHECK_FIELDS("diffuse_toon(N, 0.5, 0)", kMR, "Surface", {"base_color", "0.5"});
     CHECK_FIELDS("subsurface(1.4, 0, color(1), color(0.7, 0.5, 0.4))", kMR, "Surface", {"base_color", "color(0.7, 0.5, 0.4)"});
