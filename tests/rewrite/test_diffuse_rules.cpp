@@ -4,12 +4,14 @@
 // 0.92337 + 0.07663 / 21 = 0.92702; Oren-Nayar white-sky albedos (A + 0.21396 B): Fujii's
 // form at s = 1, (1 + 0.21396) / 1.9041297 = 0.63754; MaterialX's at roughness 1,
 // 1 - 0.5 / 1.33 + 0.21396 * 0.45 / 1.09 = 0.71239 (times albedo 0.5: 0.35620).
+// Burley white-sky albedo 0.952948 + 0.108702 r + 0.003519 r^2: 1.06517 at r = 1, 0.98957
+// at r = 1/3 (times 0.8: 0.79166). Sheen average 0.3612 r^0.48 / (1 + 0.5 r^1.15): 0.2408 at r = 1.
 #include "rewrite_check.h"
 
 TEST_CASE("diffuse: diffuse-like lobes keep their albedo", "[rewrite][diffuse]") {
     CHECK_REWRITES("oren_nayar(N, 0)", "diffuse", "diffuse(N)");
     CHECK_REWRITES("oren_nayar_diffuse_bsdf(N, color(0.5), 1)", "diffuse", "color(0.35620) * diffuse(N)");
-    CHECK_REWRITES("burley_diffuse_bsdf(N, color(1), 1)", "diffuse", "color(1.09751) * diffuse(N)");
+    CHECK_REWRITES("burley_diffuse_bsdf(N, color(1), 1)", "diffuse", "color(1.06517) * diffuse(N)");
     CHECK_REWRITES("diffuse_toon(N, 1, 0)", "diffuse", "diffuse(N)");
     CHECK_REWRITES("subsurface(1.4, 0, color(1), color(0.7, 0.5, 0.4))", "diffuse", "color(0.7, 0.5, 0.4) * diffuse(N)");
     CHECK_REWRITES("subsurface_bssrdf(Ng, color(0.6), color(1), 0)", "diffuse", "color(0.6) * diffuse(Ng)");
@@ -30,6 +32,8 @@ TEST_CASE("diffuse: glossy and specular lobes become their directional albedo", 
     CHECK_REWRITES("dielectric_bsdf(N, vector(0), color(1), color(1), 0, 0, 1.5, \"ggx\")", "diffuse",
                    "color(0.089497) * diffuse(N) + color(0.910503) * transparent()");
     CHECK_REWRITES("conductor_bsdf(N, vector(0), 0, 0, color(0.2), color(3), \"ggx\")", "diffuse", "color(0.92702) * diffuse(N)");
+    // Rough: times the GGX albedo (separable Smith) at alpha 0.5, 1 - 3.015 * 0.25 / 2.41575 = 0.68799.
+    CHECK_REWRITES("conductor_bsdf(N, vector(0), 0.5, 0.5, color(0.2), color(3), \"ggx\")", "diffuse", "color(0.63778) * diffuse(N)");
     CHECK_REWRITES("generalized_schlick_bsdf(N, vector(0), color(1), color(0), 0, 0, color(0.04), color(1), 5, \"ggx\")",
                    "diffuse", "color(0.085714) * diffuse(N)");
     CHECK_REWRITES("microfacet_f82_tint(\"ggx\", N, vector(0), 0, 0, color(0.5), color(1))", "diffuse", "color(0.52381) * diffuse(N)");

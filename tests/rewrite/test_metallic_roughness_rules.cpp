@@ -16,7 +16,7 @@ TEST_CASE("metallic_roughness: a diffuse lobe realises as a plain diffuse", "[re
 TEST_CASE("metallic_roughness: diffuse-like lobes give the base colour", "[rewrite][metallic_roughness]") {
     CHECK_FIELDS("oren_nayar(N, 1)", kMR, "Surface", {"base_color", "0.63754"}, {"metallic", "0"}, {"specular", "0"});
     CHECK_FIELDS("oren_nayar_diffuse_bsdf(N, color(0.5), 1)", kMR, "Surface", {"base_color", "0.35620"});
-    CHECK_FIELDS("burley_diffuse_bsdf(N, color(0.8), 0.333333)", kMR, "Surface", {"base_color", "0.8"});
+    CHECK_FIELDS("burley_diffuse_bsdf(N, color(0.8), 0.333333)", kMR, "Surface", {"base_color", "0.79166"});
     CHECK_FIELDS("diffuse_toon(N, 0.5, 0)", kMR, "Surface", {"base_color", "0.5"});
     CHECK_FIELDS("subsurface(1.4, 0, color(1), color(0.7, 0.5, 0.4))", kMR, "Surface", {"base_color", "color(0.7, 0.5, 0.4)"});
     CHECK_FIELDS("subsurface_bssrdf(Ng, color(0.6), color(1), 0)", kMR, "Surface", {"base_color", "0.6"}, {"N", "Ng"});
@@ -24,9 +24,9 @@ TEST_CASE("metallic_roughness: diffuse-like lobes give the base colour", "[rewri
     CHECK_FIELDS("translucent(N)", kMR, "Surface", {"base_color", "0.5"});
     CHECK_FIELDS("translucent_bsdf(N, color(0.8))", kMR, "Surface", {"base_color", "0.4"});
     CHECK_FIELDS("thin_subsurface(N, vector(0), color(1), 0, 0.5)", kMR, "Surface", {"base_color", "0.75"});
-    CHECK_FIELDS("sheen_bsdf(N, color(1), 1)", kMR, "Surface", {"base_color", "0.25"});
-    CHECK_FIELDS("sheen(N, 1)", kMR, "Surface", {"base_color", "0.25"});
-    CHECK_FIELDS("ashikhmin_velvet(N, 1)", kMR, "Surface", {"base_color", "0.25"});
+    CHECK_FIELDS("sheen_bsdf(N, color(1), 1)", kMR, "Surface", {"base_color", "0.2408"});
+    CHECK_FIELDS("sheen(N, 1)", kMR, "Surface", {"base_color", "0.2408"});
+    CHECK_FIELDS("ashikhmin_velvet(N, 1)", kMR, "Surface", {"base_color", "0.2408"});
     CHECK_FIELDS("chiang_hair_bsdf(N, vector(1, 0, 0), color(1), color(1), color(1), 1.55, 0.3, 0.3, 0.3, 1, 1, 1, 0.05, color(0.25))",
                  kMR, "Surface", {"base_color", "0.18498"});
     CHECK_FIELDS("hair_chiang(N, color(0.25), 0.3, 1, 0, 0, 1.55)", kMR, "Surface", {"base_color", "0.18498"});
