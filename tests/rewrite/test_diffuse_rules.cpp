@@ -1,7 +1,7 @@
 // One line per rule behaviour of rules/diffuse.rules: input -> expected output.
 // Reference numbers: Favg(1.5) = 0.5 / 5.58674 = 0.089497 (so 1 - Favg = 0.910503);
-// conductor F0 of n = 0.2, k = 3: 9.64 / 10.44 = 0.92337, its Schlick average
-// 0.92337 + 0.07663 / 21 = 0.92702; Oren-Nayar white-sky albedos (A + 0.21396 B): Fujii's
+// conductor n = 0.2, k = 3: its exact Fresnel average 0.92264 (numerical integration; the
+// rule's 4-node Gauss-Legendre agrees to 1e-5); Oren-Nayar white-sky albedos (A + 0.21396 B): Fujii's
 // form at s = 1, (1 + 0.21396) / 1.9041297 = 0.63754; MaterialX's at roughness 1,
 // 1 - 0.5 / 1.33 + 0.21396 * 0.45 / 1.09 = 0.71239 (times albedo 0.5: 0.35620).
 // Burley white-sky albedo 0.952948 + 0.108702 r + 0.003519 r^2: 1.06517 at r = 1, 0.98957
@@ -31,9 +31,10 @@ TEST_CASE("diffuse: glossy and specular lobes become their directional albedo", 
     CHECK_REWRITES("reflection(N, 1.5)", "diffuse", "color(0.089497) * diffuse(N)");
     CHECK_REWRITES("dielectric_bsdf(N, vector(0), color(1), color(1), 0, 0, 1.5, \"ggx\")", "diffuse",
                    "color(0.089497) * diffuse(N) + color(0.910503) * transparent()");
-    CHECK_REWRITES("conductor_bsdf(N, vector(0), 0, 0, color(0.2), color(3), \"ggx\")", "diffuse", "color(0.92702) * diffuse(N)");
-    // Rough: times the GGX albedo (separable Smith) at alpha 0.5, 1 - 3.015 * 0.25 / 2.41575 = 0.68799.
-    CHECK_REWRITES("conductor_bsdf(N, vector(0), 0.5, 0.5, color(0.2), color(3), \"ggx\")", "diffuse", "color(0.63778) * diffuse(N)");
+    CHECK_REWRITES("conductor_bsdf(N, vector(0), 0, 0, color(0.2), color(3), \"ggx\")", "diffuse", "color(0.92264) * diffuse(N)");
+    // Rough: times the GGX albedo (separable Smith) at alpha 0.5, 1 - 3.015 * 0.25 / 2.41575 = 0.68799
+    // (0.92264 * 0.68799 = 0.63477).
+    CHECK_REWRITES("conductor_bsdf(N, vector(0), 0.5, 0.5, color(0.2), color(3), \"ggx\")", "diffuse", "color(0.63477) * diffuse(N)");
     CHECK_REWRITES("generalized_schlick_bsdf(N, vector(0), color(1), color(0), 0, 0, color(0.04), color(1), 5, \"ggx\")",
                    "diffuse", "color(0.085714) * diffuse(N)");
     CHECK_REWRITES("microfacet_f82_tint(\"ggx\", N, vector(0), 0, 0, color(0.5), color(1))", "diffuse", "color(0.52381) * diffuse(N)");
@@ -69,7 +70,7 @@ TEST_CASE("diffuse: sums, weights and layers", "[rewrite][diffuse]") {
                    "color(0.65) * diffuse(N) + color(0.7) * emission()");
     // Varying weights stay in the function graph.
     CHECK_REWRITES("u * diffuse(N) + (1 - u) * conductor_bsdf(N, vector(0), 0, 0, color(0.2), color(3), \"ggx\")", "diffuse",
-                   "(color(u) + color(1 - u) * color(0.92702)) * diffuse(N)");
+                   "(color(u) + color(1 - u) * color(0.92264)) * diffuse(N)");
 }
 
 TEST_CASE("diffuse: n-ary sums have no argument limit", "[rewrite][diffuse]") {
