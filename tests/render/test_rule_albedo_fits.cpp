@@ -11,6 +11,7 @@
 
 #include "../rewrite/rewrite_check.h"
 #include "render/albedo_table.h"
+#include "render/fresnel.h"
 
 using namespace cl;
 using render::AlbedoTableId;
@@ -86,4 +87,24 @@ TEST_CASE("rule albedo fits: white-sky albedo of the path tracer's lobes", "[ren
                 CHECK(std::abs(got - want) <= f.rel_tol * want);
             }
         }
+}
+
+TEST_CASE("rule albedo fits: a smooth conductor keeps the tracer's Fresnel average", "[render][rules]") {
+    // At alpha 0 the GGX factor is 1, so the diffuse albedo is the rule's Fresnel average
+    // alone; the tracer's exact complex-IOR Fresnel, cosine-weighted over the hemisphere.
+    const float nk[][2] = {{0.143f, 3.983f}, {0.374f, 2.385f}, {1.442f, 1.603f}, {0.155f, 3.6f}, {1.5f, 7.6f},
+                           {2.9f, 3.0f},     {3.2f, 3.3f},     {1.5f, 0},       {3, 0.5f},     {0.05f, 1}};
+    for (const auto& c : nk) {
+        double want = 0;
+        constexpr int kSteps = 20000;
+        for (int i = 0; i < kSteps; ++i) {
+            const double mu = (i + 0.5) / kSteps;
+            want += render::fresnel_conductor(float(mu), c[0], c[1]) * 2 * mu / kSteps;
+        }
+        const std::string closure = "conductor_bsdf(N, vector(0), 0, 0, color(" + str(c[0]) + "), color(" + str(c[1]) +
+                                    "), \"ggx\")";
+        const double got = diffuse_albedo(closure, "diffuse");
+        INFO("n " << c[0] << " k " << c[1] << ": rule " << got << ", tracer " << want);
+        CHECK(std::abs(got - want) <= 0.002 * want);
+    }
 }
