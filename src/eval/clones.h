@@ -12,3 +12,11 @@
 #else
 #define CL_AVX2_CLONES
 #endif
+// CL_AVX2_CLONES on a function that must not be inlined into its caller. Clang refuses
+// noinline on a multiversioned function (its clones are reached through a resolver and
+// never inlined anyway); GCC and the unversioned build need it said.
+#if defined(__x86_64__) && defined(__clang__)
+#define CL_AVX2_CLONES_NOINLINE CL_AVX2_CLONES
+#else
+#define CL_AVX2_CLONES_NOINLINE [[gnu::noinline]] CL_AVX2_CLONES
+#endif

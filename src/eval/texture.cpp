@@ -290,7 +290,7 @@ namespace {
 // their NaN rules do not; both sides are non-negative, so equal bits mean equal
 // values. Built for AVX2 too (clones.h): this runs once per batch of every direct
 // texture lookup. Not inlined: inside a larger function GCC gives up vectorising it.
-[[gnu::noinline]] CL_AVX2_CLONES uint32_t texel_mismatch(const float* s, const float* t, int m, float fw, int x0) {
+CL_AVX2_CLONES_NOINLINE uint32_t texel_mismatch(const float* s, const float* t, int m, float fw, int x0) {
     const uint32_t t0 = std::bit_cast<uint32_t>(t[0]);
     uint32_t bad = 0;
     for (int i = 0; i < m; ++i)
