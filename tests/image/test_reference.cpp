@@ -1,8 +1,9 @@
 // Agreement with the Mitsuba 3 reference images (../shared/reference), at reduced cost:
 // every case's regions, plus a window across an edge (edge_probe), rendered as crops;
 // region means compared within noise, and the pixel chi2 checked both as rendered and,
-// to show it would catch a misregistered image, one pixel off (tolerances.h). The hidden test "[.full]" renders the whole film of every case and
-// prints the agreement table (tests/reference/check_all.sh runs it).
+// to show it would catch a misregistered image, one pixel off (tolerances.h). The
+// hidden test "[.full]" renders the whole film of every case and prints the agreement
+// table (tests/reference/check_all.sh runs it).
 #include <catch2/catch.hpp>
 
 #include <cstdio>
