@@ -352,9 +352,14 @@ Rgb trace_path(const World& world, const IntegratorSettings& settings, Vec3 orig
                TraceContext& ctx) {
     PathState p;
     start_path(p, origin, dir);
-    for (bool alive = true; alive;) {
+    for (bool alive = true, camera = true; alive; camera = false) {
         Hit hit;
-        world.intersect(p.origin, p.dir, kInf, hit);
+        // The camera ray as a coherent packet of one, as the block renderer traces it:
+        // Embree's coherent packet intersector and its single-ray one round a hit
+        // differently for about one camera ray in 10^6, and this loop must give the
+        // block renderer's image bit for bit.
+        if (camera) world.intersect_coherent(p.origin, &p.dir, 1, &hit);
+        else world.intersect(p.origin, p.dir, kInf, hit);
         alive = advance_path(world, settings, p, hit, rng, ctx);
         if (p.shadow_pending) resolve_shadow(p, world.occluded(p.shadow_origin, p.shadow_dir, p.shadow_tmax));
     }

@@ -56,7 +56,9 @@ public:
     bool intersect(Vec3 o, Vec3 d, float tmax, Hit& hit) const;
     // Traces n <= kPacketSize rays from one origin without a distance limit as one
     // coherent Embree packet (camera rays of neighbouring pixels): hits[i].object is
-    // Hit::kMiss where ray i found nothing. Same hits as n calls of intersect.
+    // Hit::kMiss where ray i found nothing. The same hits as n calls of intersect but for
+    // about one ray in 10^6, which Embree's coherent packet intersector rounds differently:
+    // trace_path traces its camera rays through this too (packets of one).
     void intersect_coherent(Vec3 o, const Vec3* dirs, int n, Hit* hits) const;
     // n <= kPacketSize independent rays without a distance limit, as one packet.
     void intersect_packet(const Vec3* origins, const Vec3* dirs, int n, Hit* hits) const;

@@ -331,3 +331,16 @@ TEST_CASE("scene files: errors point at file:line:col", "[scene]") {
         CHECK(out.find("bad.json:" + std::to_string(b.line) + ":") != std::string::npos);
     }
 }
+
+TEST_CASE("render: ray by ray equals packets on a reference scene whose camera rays round differently", "[integrator]") {
+    // Embree's coherent packet intersector and its single-ray one disagree on about one
+    // camera ray in 10^6; on this film at 64 spp that changed one sample of pixel
+    // (127, 51) until ray-by-ray mode traced its camera rays as coherent packets too.
+    auto l = load(std::string(CL_TEST_DATA) + "/reference/area_gold_ggx_0p3_ground.json");
+    REQUIRE(l->world);
+    RenderOptions opt;
+    opt.progress = false;
+    opt.spp = 64;
+    opt.crop_x0 = 120, opt.crop_x1 = 136, opt.crop_y0 = 48, opt.crop_y1 = 56;
+    cl::test::check_packets_match_rays(*l->world, opt);
+}
