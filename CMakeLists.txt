@@ -53,7 +53,30 @@ cl_stage(cl_algebra algebra cl_core nlohmann_json::nlohmann_json)
 target_sources(cl_algebra PRIVATE ${CL_CATALOG_CPP})
 cl_stage(cl_frontend frontend cl_algebra pugixml::pugixml)
 cl_stage(cl_emit emit cl_algebra nlohmann_json::nlohmann_json)
-cl_stage(cl_rewrite rewrite cl_algebra cl_emit)
+cl_stage(cl_rewrite_base rewrite cl_algebra cl_emit xxhash)
+# The shipped rule sets' programs compiled to C++ (src/rewrite/compiled_rules.h): rulegen
+# loads each rule file with the interpreter-only library and writes its programs out.
+# cl_rewrite is both; the compiled sets install themselves at start-up, so nothing
+# references their objects and they are linked whole.
+add_executable(rulegen ${CMAKE_SOURCE_DIR}/src/rewrite/rulegen/main.cpp)
+target_link_libraries(rulegen PRIVATE cl_rewrite_base)
+file(GLOB CL_RULE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/rules/*.rules)
+set(CL_COMPILED_RULES)
+foreach(_rules ${CL_RULE_FILES})
+  get_filename_component(_stem ${_rules} NAME_WE)
+  set(_out ${CMAKE_BINARY_DIR}/generated/rules_${_stem}.cpp)
+  add_custom_command(
+    OUTPUT ${_out}
+    COMMAND rulegen ${_rules} ${_stem} ${_out}
+    DEPENDS rulegen ${_rules}
+    COMMENT "Compiling the programs of rules/${_stem}.rules to C++"
+    VERBATIM)
+  list(APPEND CL_COMPILED_RULES ${_out})
+endforeach()
+add_library(cl_rules_compiled STATIC ${CL_COMPILED_RULES})
+target_link_libraries(cl_rules_compiled PUBLIC cl_rewrite_base)
+add_library(cl_rewrite INTERFACE)
+target_link_libraries(cl_rewrite INTERFACE cl_rewrite_base "$<LINK_LIBRARY:WHOLE_ARCHIVE,cl_rules_compiled>")
 cl_stage(cl_eval eval cl_algebra OpenImageIO::OpenImageIO OpenEXR::OpenEXR PkgConfig::OCIO TBB::tbb)
 # The evaluator's lane loops: sqrt setting errno (a branch per lane) keeps length,
 # distance and normalize scalar; nothing reads errno, and no value changes. (GCC 12

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "cli/command.h"
+#include "rewrite/compiled_rules.h"
 #include "rewrite/rule_set.h"
 
 namespace cl::cli {
@@ -42,6 +43,11 @@ int run_check(const std::vector<std::string>& files, bool verbose) {
         fmt::print("{}: ok: target '{}', {} rules, {} normal forms, {} options; table total over {} catalog closures "
                    "+ opaque and {} composite cells; every replacement is a normal form\n",
                    path, rs->target, rs->rules.size(), rs->states.size(), rs->options.size(), leaves, cells);
+        // Whether the rewriter runs the programs compiled in at build time or
+        // interprets them (compiled_rules.h): a TD's edit of a shipped file interprets.
+        const std::string_view compiled = rw::attach_compiled_programs(*rs);
+        if (!compiled.empty()) fmt::print("  programs: compiled in (built from rules/{}.rules)\n", compiled);
+        else fmt::print("  programs: interpreted (no rule set compiled in has these programs)\n");
         if (verbose) {
             for (size_t s = 0; s < rs->states.size(); ++s) fmt::print("  normal {}\n", rw::state_pattern(*rs, int(s)));
             for (const rw::Option& o : rs->options) fmt::print("  option {} = {}\n", o.name, o.value);

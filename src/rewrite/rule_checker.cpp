@@ -9,6 +9,7 @@
 
 #include <cstdlib>
 
+#include "rewrite/compiled_rules.h"
 #include "rewrite/rule_compiler.h"
 #include "rewrite/rule_parser.h"
 
@@ -159,6 +160,7 @@ std::unique_ptr<RuleSet> compile_rule_set(uint32_t file, const SourceManager& sm
     if (diag.error_count() != errors) return nullptr;
     if (!compile_rules(f, *rs, diag)) return nullptr;
     if (!check_rules(*rs, diag)) return nullptr;
+    attach_compiled_programs(*rs);
     return rs;
 }
 

@@ -166,6 +166,11 @@ struct ConstValue {
     bool s_hashed = false;
 };
 
+// A program of a shipped rule set compiled to C++ (compiled_rules.h): runs the
+// program's instructions on the evaluator, as TemplateEval::exec does.
+class TemplateEval;
+using CompiledProgram = bool (*)(TemplateEval& ev, Val* fields);
+
 // ---- the target --------------------------------------------------------------
 
 struct Field {
@@ -323,6 +328,14 @@ public:
     // anew by every build of the programs (0: none built). A copy of the rule set keeps
     // it, with the same constants; whoever changes pconsts must build the programs again.
     uint64_t program_id = 0;
+    // The programs compiled to C++ at build time (compiled_rules.h), by the pcode index
+    // of their first instruction: set by load_rule_set when the rule file's programs
+    // are those of a shipped rule set, bit for bit (a TD's edit makes them differ, and
+    // the evaluator interprets them). Cleared by every build of the programs.
+    std::vector<CompiledProgram> compiled;
+    CompiledProgram compiled_program(uint32_t begin) const {
+        return begin < compiled.size() ? compiled[begin] : nullptr;
+    }
     uint32_t file_slots() const { return pregisters; }            // first slot of the value file
     uint32_t file_consts() const { return pregisters + pslots; }  // first constant
     size_t file_size() const { return size_t(file_consts()) + pconsts.size(); }

@@ -8,22 +8,13 @@
 #include <type_traits>
 
 #include "algebra/scalar_kernels.h"
+#include "rewrite/template_steps.h"
 
 namespace cl::rw {
 
+using namespace step_detail;
+
 namespace {
-
-Val const_val(Type t, const float f[3]) {
-    Val r;
-    r.is_const = true;
-    r.c.type = t;
-    std::copy(f, f + 3, r.c.v);
-    r.c = normalised(r.c);
-    return r;
-}
-
-bool const_zero(const Val& v) { return v.is_const && v.c.v[0] == 0 && v.c.v[1] == 0 && v.c.v[2] == 0; }
-bool const_one(const Val& v) { return v.is_const && v.c.v[0] == 1 && v.c.v[1] == 1 && v.c.v[2] == 1; }
 
 // Uninitialised stack storage for up to N values. A plain `Val a[N]` runs every
 // element's default initialisers on each call of the recursive evaluator, which
@@ -91,57 +82,6 @@ TemplateEval::TemplateEval(Material& m, const RuleSet& rs, TermId* const_cache, 
     std::fill(std::begin(globals_), std::end(globals_), kNoTerm);
 }
 
-namespace {
-
-// One lane-wise fold of N constants, as fold_lanewise does it for a float or triple
-// result: the lanes of the result type, scalars broadcast, no NaN or Inf. Triple: the
-// result type is a triple (the instruction is specialised at load time).
-template <size_t N, bool Triple, class F>
-inline bool fold_lanes(const PInstr& in, const Val* file, Val& d, F f) {
-    const Val* a[N];
-    for (size_t i = 0; i < N; ++i) {
-        a[i] = &file_at(file, in.src[i]);
-        if (!a[i]->is_const) return false;
-    }
-    const Type t = in.type;
-    auto lane = [&](int l) {
-        if constexpr (N == 1) return f(a[0]->c.v[l]);
-        else if constexpr (N == 2) return f(a[0]->c.v[l], a[1]->c.v[l]);
-        else return f(a[0]->c.v[l], a[1]->c.v[l], a[2]->c.v[l]);
-    };
-    // Written in place: d is the instruction's own register, never an operand, and a
-    // fold that fails leaves it to run_call, which overwrites all of it.
-    float* r = d.c.v;
-    r[0] = lane(0);
-    if constexpr (Triple) {
-        r[1] = lane(1);
-        r[2] = lane(2);
-        if (!std::isfinite(r[0]) || !std::isfinite(r[1]) || !std::isfinite(r[2])) return false;
-    } else {
-        // A scalar is broadcast: one lane to test.
-        if (!std::isfinite(r[0])) return false;
-        r[1] = r[2] = r[0];
-    }
-    d.c.type = t;
-    d.id = kNoTerm;
-    d.is_const = true;
-    return true;
-}
-
-// luminance() to a float, as fold_builtin and fold_call give it.
-inline bool fold_luminance(const Val& a, Val& d) {
-    if (!a.is_const) return false;
-    float x = k::luminance({a.c.v[0], a.c.v[1], a.c.v[2]});
-    if (!std::isfinite(x)) return false;
-    d.id = kNoTerm;
-    d.is_const = true;
-    d.c.type = Type::Float;
-    d.c.v[0] = d.c.v[1] = d.c.v[2] = x;
-    return true;
-}
-
-}  // namespace
-
 // A program computes what the walk computes, in the walk's order: post-order, the
 // arguments of a call that does not fold made terms left to right, and only the taken
 // arm of a select. So the terms it builds, and their order, are the walk's. A select
@@ -178,6 +118,9 @@ static_assert(in_enum_order(), "CL_POPS must list every POp in the enum's order"
 }  // namespace
 
 bool TemplateEval::exec(const TProgram& p, Val* fields) {
+    // A shipped rule set's program compiled to C++ (compiled_rules.h) runs the same
+    // steps without the dispatch.
+    if (const CompiledProgram f = rs_.compiled_program(p.begin)) return f(*this, fields);
     // Threaded dispatch: each instruction's code jumps straight to the next one's
     // through the table, and the program's End returns, so a step costs no loop test
     // and no range check (a switch costs both, and one shared, badly predicted jump).
@@ -190,171 +133,26 @@ bool TemplateEval::exec(const TProgram& p, Val* fields) {
     // Registers come first in the value file: a register's operand is its offset.
     Val* const r = file_;
     Val* const slots = slots_;
-    auto opnd = [r](uint16_t x) -> const Val& { return file_at(r, x); };
-    auto dst = [r](const PInstr* in) -> Val& { return file_at(r, in->dst); };
-    // The instruction running; CL_DISPATCH goes on to the next one, CL_JUMP to
-    // instruction `to` of the program.
+    // The instruction running; each step goes on to the next one, jumps to instruction
+    // s of the program, or returns.
     const PInstr* in = code;
 #define CL_GO() goto* kDispatch[uint8_t(in->op)]
-#define CL_DISPATCH() \
-    do {              \
-        ++in;         \
-        CL_GO();      \
-    } while (0)
-#define CL_JUMP(to)       \
-    do {                  \
-        in = code + (to); \
-        CL_GO();          \
-    } while (0)
+#define CL_STEP(o)                                         \
+    op_##o : {                                             \
+        const int s = step<POp::o>(*in, r, slots, fields); \
+        if (s == kStepNext) {                              \
+            ++in;                                          \
+            CL_GO();                                       \
+        }                                                  \
+        if (s >= 0) {                                      \
+            in = code + s;                                 \
+            CL_GO();                                       \
+        }                                                  \
+        return s == kStepEnd;                              \
+    }
     CL_GO();
-
-op_Option: {
-    float f[3] = {float(option_values_[in->a]), 0, 0};
-    dst(in) = const_val(Type::Float, f);
-    CL_DISPATCH();
-}
-op_Global: {
-    TermId& g = globals_[in->a];
-    if (g == kNoTerm) g = m_.global(GlobalId(in->a));
-    dst(in) = of_term(g);
-    CL_DISPATCH();
-}
-op_Call:
-    run_call(*in);
-    CL_DISPATCH();
-// The kernel goes in as a lambda, not a function pointer: each fold then has its own
-// instantiation of fold_lanes, with the kernel inlined (one shared instantiation per
-// arity called the kernels indirectly, once per lane).
-#define CL_FOLD(OP, N, KERNEL)                                                                    \
-    op_##OP:                                                                                      \
-    if (!fold_lanes<N, false>(*in, r, dst(in), [](auto... x) { return KERNEL(x...); })) run_call(*in); \
-    CL_DISPATCH();                                                                                \
-    op_##OP##T:                                                                                   \
-    if (!fold_lanes<N, true>(*in, r, dst(in), [](auto... x) { return KERNEL(x...); })) run_call(*in);  \
-    CL_DISPATCH();
-    CL_FOLD(Add, 2, k::add)
-    CL_FOLD(Sub, 2, k::sub)
-    CL_FOLD(Mul, 2, k::mul)
-    CL_FOLD(Div, 2, k::div)
-    CL_FOLD(Min, 2, k::min_)
-    CL_FOLD(Max, 2, k::max_)
-    CL_FOLD(Pow, 2, k::pow_)
-    CL_FOLD(Neg, 1, k::neg)
-    CL_FOLD(Sqrt, 1, k::sqrt_)
-    CL_FOLD(Clamp, 3, k::clamp)
-    CL_FOLD(Mix, 3, k::mix)
-#undef CL_FOLD
-op_Luminance:
-    if (!fold_luminance(opnd(in->src[0]), dst(in))) run_call(*in);
-    CL_DISPATCH();
-op_Convert: {
-    const Val& x = opnd(in->src[0]);
-    if (x.is_const ? x.c.type == in->type : m_.term(x.id).type == in->type) {
-        dst(in) = x;
-        CL_DISPATCH();
-    }
-    if (x.is_const) {
-        Val v;
-        v.is_const = true;
-        if (is_triple(in->type) && x.c.type != Type::String ? fold_to_triple(x.c, in->type, v.c)
-                                                            : fold_convert(x.c, in->type, v.c)) {
-            dst(in) = v;
-            CL_DISPATCH();
-        }
-    }
-    TermId id = operand_term(in->src[0]);
-    dst(in) = of_term(m_.convert(id, in->type));
-    CL_DISPATCH();
-}
-op_Same: {
-    float f[3] = {same_value(opnd(in->src[0]), opnd(in->src[1])) ? 1.0f : 0.0f, 0, 0};
-    dst(in) = const_val(Type::Int, f);
-    CL_DISPATCH();
-}
-op_Branch: {
-    const Val& c = opnd(in->src[0]);
-    if (!c.is_const) {
-        // Where the walk would build the select (its condition's term, both arms, the
-        // select), it does; the program goes on after it.
-        const PSelect& sel = rs_.pselects[in->src[1]];
-        walking_ = true;
-        dst(in) = compute(rs_.tnodes[sel.node]);
-        walking_ = false;
-        CL_JUMP(sel.end);
-    }
-    if (!(c.c.v[0] != 0)) CL_JUMP(in->a);
-    CL_DISPATCH();
-}
-op_Jump:
-    CL_JUMP(in->a);
-op_Move:
-    dst(in) = opnd(in->src[0]);
-    CL_DISPATCH();
-op_Walk:
-    // The registers are in use: the pure parts below are walked too.
-    walking_ = true;
-    dst(in) = val(uint32_t(in->a));
-    walking_ = false;
-    CL_DISPATCH();
-// A slot's value is canonical already (bound from the arena, a field or a
-// where-binding): only computed values need their zeros cleared.
-op_StoreSlot: {
-    const Val& v = opnd(in->src[0]);
-    file_at(slots, uint16_t(in->a)) = in->n ? v : canonical(v);
-    CL_DISPATCH();
-}
-op_Guard: {
-    const Val& v = opnd(in->src[0]);
-    if (in->a ? (v.is_const && v.c.v[0] == 0) : (!v.is_const || v.c.v[0] == 0)) return false;
-    CL_DISPATCH();
-}
-op_StoreField: {
-    const Val& v = opnd(in->src[0]);
-    file_at(fields, uint16_t(in->a)) = in->n ? v : canonical(v);
-    CL_DISPATCH();
-}
-// The realisation's closures: the walk's compute(), on registers.
-op_Term:
-    dst(in) = closure_val(arg_term(uint32_t(in->a)));
-    CL_DISPATCH();
-op_Closure: {
-    TermId a[kMaxArgs];
-    const uint32_t* args = rs_.pargs.data() + (uint32_t(in->src[0]) | uint32_t(in->src[1]) << 16);
-    for (uint8_t i = 0; i < in->n; ++i) a[i] = arg_term(args[i]);
-    dst(in) = closure_val(m_.closure(uint32_t(in->a), std::span<const TermId>(a, in->n)));
-    CL_DISPATCH();
-}
-op_ScaleBegin: {
-    // As scale(): a weight of 0 drops the closure, 1 keeps it unscaled.
-    const Val& w = opnd(in->src[0]);
-    if (const_zero(w)) {
-        dst(in) = closure_val(m_.null_closure());
-        CL_JUMP(in->a);
-    }
-    dst(in) = closure_val(const_one(w) ? kNoTerm : operand_term(in->src[0]));
-    CL_DISPATCH();
-}
-op_ScaleEnd: {
-    Val& s = dst(in);
-    const TermId c = opnd(in->src[0]).id;
-    s = closure_val(s.id == kNoTerm ? c : m_.scale(s.id, c));
-    CL_DISPATCH();
-}
-op_AddClosures: {
-    const TermId a = opnd(in->src[0]).id, b = opnd(in->src[1]).id;
-    dst(in) = closure_val(add_closures(a, b));
-    CL_DISPATCH();
-}
-op_LayerClosures:
-    dst(in) = closure_val(m_.layer(opnd(in->src[0]).id, opnd(in->src[1]).id));
-    CL_DISPATCH();
-op_NullClosure:
-    dst(in) = closure_val(m_.null_closure());
-    CL_DISPATCH();
-op_End:
-    return true;
-#undef CL_JUMP
-#undef CL_DISPATCH
+    CL_POPS(CL_STEP)
+#undef CL_STEP
 #undef CL_GO
 }
 #undef CL_POPS

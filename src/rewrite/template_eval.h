@@ -219,6 +219,15 @@ public:
         return operand_term(p.result);
     }
 
+    // One instruction (template_steps.h), for exec and for compiled programs
+    // (compiled_rules.h): r is the value file, slots its slots, fields a rule's result.
+    // Returns kStepNext, kStepFail (a guard failed), kStepEnd, or the instruction of
+    // the program to jump to.
+    static constexpr int kStepNext = -1, kStepFail = -2, kStepEnd = -3;
+    template <POp OP>
+    int step(const PInstr& in, Val* r, Val* slots, Val* fields);
+    Val* file() const { return file_; }
+
 private:
     // The term of value v of `node`; a memoised node keeps the term it interned.
     TermId term_at(uint32_t node, const Val& v) {

@@ -202,6 +202,7 @@ private:
         for (TProgram& p : rs_.realise_programs) p.result = flat(p.result);
         for (uint32_t& a : rs_.pargs) a = flat_arg(a);
         rs_.program_id = next_id++;
+        rs_.compiled.clear();  // compiled for the programs this build replaced
     }
 
     // Whether the node and everything below it is pure (memoised: 1 pure, 2 not).
@@ -468,6 +469,7 @@ private:
     // begin 0) starts, so that running one is as safe as running an empty program.
     void start_code() {
         rs_.pcode.clear();
+        rs_.compiled.clear();
         push_end();
     }
     void push_end() {

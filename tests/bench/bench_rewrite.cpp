@@ -16,7 +16,11 @@
 // comparable across days.
 //
 // Usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--target NAME] [--dump FILE]
-//                      [--dump-canonical FILE] [--times FILE] [CORPUS...]
+//                      [--dump-canonical FILE] [--times FILE] [--programs both|compiled|interpreted]
+//                      [CORPUS...]
+// --programs: the shipped rule sets run their programs compiled to C++ (compiled_rules.h);
+// "both" (default) also times the interpreter on the same programs, alternating with the
+// compiled run in the same loop, and prints the ratio; the other two run one alone.
 // --target runs that target only (default: all three), e.g. under callgrind.
 // --dump writes every rewritten material (target, normal form, emitted OSL) to FILE, so
 // that two builds can be compared for identical output over the whole corpus.
@@ -125,6 +129,11 @@ struct Settings {
     std::string canonical;  // file for the canonical dump, empty for none
     std::string times;  // file for the per-material medians, empty for none
     std::string target; // the only target to run, empty for all
+    // Which programs run (compiled_rules.h): "both" times the shipped rule sets'
+    // compiled programs and, alternating with them in the same loop as the anchor, the
+    // interpreter on the same programs; "compiled" or "interpreted" runs one alone (for
+    // callgrind, which would otherwise count both).
+    std::string programs = "both";
 };
 
 std::vector<Input> load_corpus(const std::string& corpus, const Settings& set) {
@@ -175,13 +184,18 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
             diag.print(stderr);
             return false;
         }
+        const bool compiled = !rs->compiled.empty();
+        if (set.programs == "interpreted") rs->compiled.clear();
+        const bool anchor = set.programs == "both" && compiled;
+        cl::rw::RuleSet interpreted = *rs;  // the same programs, without their compiled code
+        interpreted.compiled.clear();
         // The clock around this target's loops, as the mean of before and after: it
         // drifts within a run as other guests take the host.
         const double ghz_before = g_core_ghz > 0 ? cl::bench::core_ghz() : 0;
-        std::vector<double> hot, hot_cpu, hot_copy, full;
+        std::vector<double> hot, hot_interp, hot_cpu, hot_copy, full;
         size_t terms = 0;
         cl::rw::RewriteOptions opt;
-        std::vector<double> t_hot(size_t(set.reps)), t_cpu(size_t(set.reps)), t_copy(size_t(set.reps)), t_full(size_t(set.full_reps));
+        std::vector<double> t_hot(size_t(set.reps)), t_interp(size_t(set.reps)), t_cpu(size_t(set.reps)), t_copy(size_t(set.reps)), t_full(size_t(set.full_reps));
         for (const Input& in : inputs) {
             terms += in.material->size();
             // The wall clock and the CPU clock in separate loops: the CPU clock is a system
@@ -192,6 +206,12 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
                 auto t0 = Clock::now();
                 cl::rw::rewrite_in_place(m, *rs, opt);
                 t_hot[size_t(r)] = us_since(t0);
+                if (!anchor) continue;
+                // The anchor alternates with the measured run, so both see the same machine.
+                cl::Material mi = *in.material;
+                t0 = Clock::now();
+                cl::rw::rewrite_in_place(mi, interpreted, opt);
+                t_interp[size_t(r)] = us_since(t0);
             }
             for (int r = 0; r < set.reps; ++r) {
                 cl::Material m = *in.material;
@@ -216,6 +236,7 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
                              cl::bench::canonical_dump(res.material).c_str());
             }
             hot.push_back(percentile(t_hot, 0.5));
+            if (anchor) hot_interp.push_back(percentile(t_interp, 0.5));
             if (times) std::fprintf(times, "%s\t%.3f\t%s\n", name, hot.back(), in.path.c_str());
             hot_cpu.push_back(percentile(t_cpu, 0.5));
             hot_copy.push_back(percentile(t_copy, 0.5));
@@ -232,9 +253,16 @@ bool bench_corpus(const std::string& corpus, const std::vector<Input>& inputs, c
             }
             full.push_back(percentile(t_full, 0.5));
         }
-        std::printf("  %s on %s (%zu rules, %zu materials, mean %.0f terms per input arena)\n", name, corpus.c_str(),
-                    rs->rules.size(), inputs.size(), double(terms) / double(inputs.size()));
+        std::printf("  %s on %s (%zu rules, %zu materials, mean %.0f terms per input arena; programs %s)\n", name,
+                    corpus.c_str(), rs->rules.size(), inputs.size(), double(terms) / double(inputs.size()),
+                    rs->compiled.empty() ? (compiled ? "interpreted (--programs)" : "interpreted (no compiled code matches)")
+                                         : "compiled in");
         print_row("rewrite alone (hot)", hot);
+        if (anchor) {
+            print_row("  same, interpreted", hot_interp);
+            std::printf("    %-22s interpreted median / compiled median = %.3f (same loop, alternating)\n", "  anchor ratio",
+                        percentile(hot_interp, 0.5) / percentile(hot, 0.5));
+        }
         if (g_core_ghz > 0) {
             // The same median in cycles of this run's clock, against the paper's 1 ms in
             // cycles of its 2.6 GHz: the machine-independent form of the 500x goal
@@ -273,9 +301,10 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--dump-canonical") && i + 1 < argc) set.canonical = argv[++i];
         else if (!std::strcmp(argv[i], "--times") && i + 1 < argc) set.times = argv[++i];
         else if (!std::strcmp(argv[i], "--target") && i + 1 < argc) set.target = argv[++i];
+        else if (!std::strcmp(argv[i], "--programs") && i + 1 < argc) set.programs = argv[++i];
         else if (argv[i][0] == '-') {
             std::fprintf(stderr, "usage: bench_rewrite [--reps N] [--full-reps N] [--limit M] [--no-full] [--target NAME] "
-                                 "[--dump FILE] [--dump-canonical FILE] [--times FILE] [CORPUS...]\n");
+                                 "[--programs both|compiled|interpreted] [--dump FILE] [--dump-canonical FILE] [--times FILE] [CORPUS...]\n");
             return 2;
         } else {
             corpora.push_back(argv[i]);
@@ -284,6 +313,10 @@ int main(int argc, char** argv) {
     if (!set.target.empty() && std::find(std::begin(kTargets), std::end(kTargets), set.target) == std::end(kTargets)) {
         std::fprintf(stderr, "bench_rewrite: unknown target '%s' (diffuse, glossy_diffuse, metallic_roughness)\n",
                      set.target.c_str());
+        return 2;
+    }
+    if (set.programs != "both" && set.programs != "compiled" && set.programs != "interpreted") {
+        std::fprintf(stderr, "bench_rewrite: --programs is both, compiled or interpreted, not '%s'\n", set.programs.c_str());
         return 2;
     }
     if (corpora.empty()) corpora = {std::string(CL_SHADERS_DIR) + "/manifest.txt", std::string(CL_SHARED_DIR) + "/corpus"};

@@ -8,7 +8,8 @@
 # rewrite_in_place three times per material (the wall-clock loop, the CPU-time loop and
 # the copy+rewrite loop), so
 #   per rewrite = (Ir(R2) - Ir(R1)) / (3 * (R2 - R1) * materials).
-# Needs valgrind. Prints one line per target.
+# PROGRAMS=interpreted counts the interpreter on the same programs instead of the
+# compiled ones (compiled_rules.h). Needs valgrind. Prints one line per target.
 set -euo pipefail
 BIN=${1:?usage: rewrite_instructions.sh BENCH_REWRITE [TARGET...]}
 shift
@@ -26,11 +27,11 @@ for T in "${TARGETS[@]}"; do
   N=$(grep -cv '^#' "$MAN")
   for R in $R1 $R2; do
     valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.$R" --toggle-collect='*rewrite_in_place*' \
-      "$BIN" --no-full --reps $R --target "$T" "$MAN" > /dev/null 2> "$tmp/err.$R" ||
+      "$BIN" --no-full --reps $R --target "$T" --programs "${PROGRAMS:-compiled}" "$MAN" > /dev/null 2> "$tmp/err.$R" ||
       { echo "rewrite_instructions.sh: bench_rewrite failed under callgrind:" >&2; tail -5 "$tmp/err.$R" >&2; exit 2; }
   done
   I1=$(awk '/^summary:/{print $2; exit}' "$tmp/cg.$R1")
   I2=$(awk '/^summary:/{print $2; exit}' "$tmp/cg.$R2")
-  awk -v t="$T" -v n="$N" -v a="$I1" -v b="$I2" -v r1=$R1 -v r2=$R2 \
-    'BEGIN { printf "%-20s %d materials  %.1f instructions per rewrite\n", t, n, (b - a) / (3 * (r2 - r1) * n) }'
+  awk -v t="$T" -v n="$N" -v a="$I1" -v b="$I2" -v r1=$R1 -v r2=$R2 -v p="${PROGRAMS:-compiled}" \
+    'BEGIN { printf "%-20s %d materials  %.1f instructions per rewrite (%s programs)\n", t, n, (b - a) / (3 * (r2 - r1) * n), p }'
 done
