@@ -1,4 +1,5 @@
 #include "rewrite/compiled_rules.h"
+#include "rewrite/value_file.h"
 
 #include <fmt/format.h>
 #include <xxhash.h>
@@ -42,6 +43,22 @@ const char* pop_name(POp op) { return kPOpNames[size_t(op)]; }
 // The instruction's jump targets (relative to its program), as step() returns them.
 bool jumps(const PInstr& in) { return in.op == POp::Jump || in.op == POp::Branch || in.op == POp::ScaleBegin; }
 
+// The fold's operands that are numeric constants of the rule set, a bit each: their
+// values are constant in every rewrite, so step() need not test them.
+unsigned known_constants(const RuleSet& rs, const PInstr& in) {
+    const bool fold = (in.op >= POp::Add && in.op <= POp::MixT);
+    if (!fold) return 0;
+    const uint8_t n = in.op == POp::Luminance ? 1 : in.n;
+    unsigned known = 0;
+    for (uint8_t i = 0; i < n && i < 3; ++i) {
+        const uint32_t x = in.src[i];
+        if (x < file_offset(rs.file_consts())) continue;
+        const uint32_t c = file_index(uint16_t(x)) - rs.file_consts();
+        if (c < rs.pconsts.size() && rs.pconsts[c].is_const) known |= 1u << i;
+    }
+    return known;
+}
+
 }  // namespace
 
 uint64_t program_fingerprint(const RuleSet& rs) {
@@ -64,6 +81,8 @@ uint64_t program_fingerprint(const RuleSet& rs) {
         for (const TProgram& p : *list) words.push_back(p.begin), words.push_back(p.count), words.push_back(p.result);
     }
     put(rs.pregisters), put(rs.pslots), put(rs.pconsts.size());
+    // Which constants are numeric (known_constants builds that in), not their values.
+    for (const Val& c : rs.pconsts) words.push_back(c.is_const);
     return XXH3_64bits(words.data(), words.size() * sizeof(uint32_t));
 }
 
@@ -113,7 +132,9 @@ std::string programs_as_cpp(const RuleSet& rs, std::string_view name) {
                 break;
             }
             const PInstr& in = code[k];
-            const std::string call = fmt::format("ev.step<POp::{}>(I[{}], r, s, f)", pop_name(in.op), k);
+            const unsigned known = known_constants(rs, in);
+            const std::string call = known ? fmt::format("ev.step<POp::{}, {}>(I[{}], r, s, f)", pop_name(in.op), known, k)
+                                           : fmt::format("ev.step<POp::{}>(I[{}], r, s, f)", pop_name(in.op), k);
             switch (in.op) {
                 case POp::Jump: out += fmt::format("    goto L{};\n", in.a); break;
                 case POp::Guard: out += fmt::format("    if ({} == E::kStepFail) return false;\n", call); break;

@@ -33,7 +33,8 @@ struct CompiledRuleSet {
 };
 
 // A hash of everything the compiled functions have built in: the instructions, the
-// selects' ends, the programs' places and the value file's layout. Two rule sets with
+// selects' ends, the programs' places, the value file's layout and which of its
+// constants are numeric. Two rule sets with
 // the same fingerprint run the same compiled code on their own constants and tables.
 uint64_t program_fingerprint(const RuleSet& rs);
 

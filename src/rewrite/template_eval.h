@@ -222,9 +222,10 @@ public:
     // One instruction (template_steps.h), for exec and for compiled programs
     // (compiled_rules.h): r is the value file, slots its slots, fields a rule's result.
     // Returns kStepNext, kStepFail (a guard failed), kStepEnd, or the instruction of
-    // the program to jump to.
+    // the program to jump to. Known has a bit per operand of a fold that is a numeric
+    // constant of the rule set (compiled programs know which), so is not tested.
     static constexpr int kStepNext = -1, kStepFail = -2, kStepEnd = -3;
-    template <POp OP>
+    template <POp OP, unsigned Known = 0>
     int step(const PInstr& in, Val* r, Val* slots, Val* fields);
     Val* file() const { return file_; }
 

@@ -30,12 +30,14 @@ inline bool const_one(const Val& v) { return v.is_const && v.c.v[0] == 1 && v.c.
 // One lane-wise fold of N constants, as fold_lanewise does it for a float or triple
 // result: the lanes of the result type, scalars broadcast, no NaN or Inf. Triple: the
 // result type is a triple (the instruction is specialised at load time).
-template <size_t N, bool Triple, class F>
-inline bool fold_lanes(const PInstr& in, const Val* file, Val& d, F f) {
+// Known: a bit per operand that is a constant of the rule set (compiled programs know
+// it), which needs no test.
+template <size_t N, bool Triple, unsigned Known, class F>
+[[gnu::always_inline]] inline bool fold_lanes(const PInstr& in, const Val* file, Val& d, F f) {
     const Val* a[N];
     for (size_t i = 0; i < N; ++i) {
         a[i] = &file_at(file, in.src[i]);
-        if (!a[i]->is_const) return false;
+        if (!(Known >> i & 1u) && !a[i]->is_const) return false;
     }
     const Type t = in.type;
     auto lane = [&](int l) {
@@ -63,8 +65,9 @@ inline bool fold_lanes(const PInstr& in, const Val* file, Val& d, F f) {
 }
 
 // luminance() to a float, as fold_builtin and fold_call give it.
-inline bool fold_luminance(const Val& a, Val& d) {
-    if (!a.is_const) return false;
+template <unsigned Known>
+[[gnu::always_inline]] inline bool fold_luminance(const Val& a, Val& d) {
+    if (!(Known & 1u) && !a.is_const) return false;
     float x = k::luminance({a.c.v[0], a.c.v[1], a.c.v[2]});
     if (!std::isfinite(x)) return false;
     d.id = kNoTerm;
@@ -77,7 +80,7 @@ inline bool fold_luminance(const Val& a, Val& d) {
 
 }  // namespace step_detail
 
-template <POp OP>
+template <POp OP, unsigned Known>
 [[gnu::always_inline]] inline int TemplateEval::step(const PInstr& in, Val* r, Val* slots, Val* fields) {
     using namespace step_detail;
     auto opnd = [r](uint16_t x) -> const Val& { return file_at(r, x); };
@@ -87,7 +90,8 @@ template <POp OP>
 // arity called the kernels indirectly, once per lane).
 #define CL_FOLD_STEP(OPN, N, KERNEL)                                                                          \
     if constexpr (OP == POp::OPN || OP == POp::OPN##T) {                                                     \
-        if (!fold_lanes<N, OP == POp::OPN##T>(in, r, dst(), [](auto... x) { return KERNEL(x...); })) run_call(in); \
+        if (!fold_lanes<N, OP == POp::OPN##T, Known>(in, r, dst(), [](auto... x) { return KERNEL(x...); }))     \
+            run_call(in);                                                                                    \
         return kStepNext;                                                                                     \
     }
     CL_FOLD_STEP(Add, 2, k::add)
@@ -115,7 +119,7 @@ template <POp OP>
         run_call(in);
         return kStepNext;
     } else if constexpr (OP == POp::Luminance) {
-        if (!fold_luminance(opnd(in.src[0]), dst())) run_call(in);
+        if (!fold_luminance<Known>(opnd(in.src[0]), dst())) run_call(in);
         return kStepNext;
     } else if constexpr (OP == POp::Convert) {
         const Val& x = opnd(in.src[0]);
