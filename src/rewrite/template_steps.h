@@ -91,7 +91,7 @@ template <POp OP, unsigned Known>
 #define CL_FOLD_STEP(OPN, N, KERNEL)                                                                          \
     if constexpr (OP == POp::OPN || OP == POp::OPN##T) {                                                     \
         if (!fold_lanes<N, OP == POp::OPN##T, Known>(in, r, dst(), [](auto... x) { return KERNEL(x...); }))     \
-            run_call(in);                                                                                    \
+            [[unlikely]] run_call(in);                                                                       \
         return kStepNext;                                                                                     \
     }
     CL_FOLD_STEP(Add, 2, k::add)
@@ -119,7 +119,7 @@ template <POp OP, unsigned Known>
         run_call(in);
         return kStepNext;
     } else if constexpr (OP == POp::Luminance) {
-        if (!fold_luminance<Known>(opnd(in.src[0]), dst())) run_call(in);
+        if (!fold_luminance<Known>(opnd(in.src[0]), dst())) [[unlikely]] run_call(in);
         return kStepNext;
     } else if constexpr (OP == POp::Convert) {
         const Val& x = opnd(in.src[0]);
@@ -145,7 +145,7 @@ template <POp OP, unsigned Known>
         return kStepNext;
     } else if constexpr (OP == POp::Branch) {
         const Val& c = opnd(in.src[0]);
-        if (!c.is_const) {
+        if (!c.is_const) [[unlikely]] {
             // Where the walk would build the select (its condition's term, both arms, the
             // select), it does; the program goes on after it.
             const PSelect& sel = rs_.pselects[in.src[1]];
