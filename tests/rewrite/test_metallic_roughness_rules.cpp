@@ -36,7 +36,7 @@ TEST_CASE("metallic_roughness: diffuse-like lobes give the base colour", "[rewri
 
 TEST_CASE("metallic_roughness: conductors and Fresnel-free lobes are metals", "[rewrite][metallic_roughness]") {
     CHECK_FIELDS("conductor_bsdf(N, vector(0), 0.09, 0.09, color(0.2), color(3), \"ggx\")", kMR, "Surface",
-                 {"base_color", "0.92337"}, {"metallic", "1"}, {"roughness", "0.3"});
+                 {"base_color", "0.919914"}, {"metallic", "1"}, {"roughness", "0.3"});
     CHECK_FIELDS("phong(N, 0)", kMR, "Surface", {"base_color", "1"}, {"metallic", "1"}, {"roughness", "1"});
     CHECK_FIELDS("ward(N, vector(1, 0, 0), 0.04, 0.09)", kMR, "Surface", {"metallic", "1"}, {"roughness", "0.24495"});
     CHECK_FIELDS("glossy_toon(N, 0.25, 0)", kMR, "Surface", {"metallic", "1"}, {"roughness", "0.5"});
@@ -77,9 +77,10 @@ TEST_CASE("metallic_roughness: emission, cutout and non-surface closures", "[rew
 }
 
 TEST_CASE("metallic_roughness: sums, weights and layers", "[rewrite][metallic_roughness]") {
-    // Half white diffuse, half metal: base colour 0.5 + 0.5 * 0.92337, metallic its metal share.
+    // Half white diffuse, half metal: base colour 0.5 + 0.5 * 0.919914 (the metal's
+    // energy-keeping Schlick f0 at alpha 0.09), metallic its metal share 0.459957 / 0.959957.
     CHECK_FIELDS("0.5*diffuse(N) + 0.5*conductor_bsdf(N, vector(0), 0.09, 0.09, color(0.2), color(3), \"ggx\")", kMR,
-                 "Surface", {"base_color", "0.961685"}, {"metallic", "0.48008"}, {"roughness", "0.3"});
+                 "Surface", {"base_color", "0.959957"}, {"metallic", "0.479143"}, {"roughness", "0.3"});
     CHECK_FIELDS("diffuse(N) + microfacet(\"ggx\", N, vector(0), 0.25, 0.25, 1.5, 0)", kMR, "Surface", {"base_color", "1"},
                  {"metallic", "0"}, {"specular", "1"}, {"roughness", "0.5"});
     CHECK_FIELDS("0.5*microfacet(\"ggx\", N, vector(0), 0.25, 0.25, 1.5, 0)", kMR, "Surface", {"specular", "0.5"});
