@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 
+#include "../test_image_files.h"
 #include "bake/baker.h"
 #include "bake/exr_writer.h"
 #include "eval/partial_eval.h"
@@ -211,13 +212,8 @@ TEST_CASE("values beyond half's range switch the texture to float, or clamp when
 TEST_CASE("constants stay constants; constant input textures fold", "[bake]") {
     fs::path dir = fresh_dir("const");
     {  // a constant 0.25 grey EXR
-        std::string p = (dir / "grey.exr").string();
-        auto out = OIIO::ImageOutput::create(p);
-        OIIO::ImageSpec spec(16, 16, 3, OIIO::TypeDesc::FLOAT);
-        REQUIRE(out->open(p, spec));
         std::vector<float> px(16 * 16 * 3, 0.25f);
-        REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
-        out->close();
+        cl::test::write_float_image((dir / "grey.exr").string(), 16, 16, 3, px.data());
     }
     Material m;
     TermId u = m.global(GlobalId::u), v = m.global(GlobalId::v);

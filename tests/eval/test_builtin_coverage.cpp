@@ -4,7 +4,6 @@
 // fails this test. The table of src/eval/README.md lists the same names.
 #include <catch2/catch.hpp>
 
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +11,7 @@
 #include <set>
 #include <string>
 
+#include "../test_image_files.h"
 #include "algebra/builtins.h"
 #include "eval/texture.h"
 #include "eval_test_util.h"
@@ -162,11 +162,7 @@ std::string write_grid(const fs::path& dir) {
     const std::string path = (dir / "grid.exr").string();
     float px[4 * 4 * 3];
     for (int i = 0; i < 48; ++i) px[i] = float(i % 7) * 0.125f;
-    auto out = OIIO::ImageOutput::create(path);
-    REQUIRE(out);
-    REQUIRE(out->open(path, OIIO::ImageSpec(4, 4, 3, OIIO::TypeDesc::FLOAT)));
-    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px));
-    out->close();
+    cl::test::write_float_image(path, 4, 4, 3, px);
     return path;
 }
 

@@ -3,7 +3,6 @@
 // (bake::bake_material, which the command calls), the result is printed as OSL,
 // re-parsed, and its closure arguments are evaluated at random UVs against those
 // of the unbaked simplified material.
-#include <OpenImageIO/imageio.h>
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -12,6 +11,7 @@
 #include <map>
 #include <random>
 
+#include "../test_image_files.h"
 #include "bake/material_bake.h"
 #include "bake/targets.h"
 #include "emit/emit_osl.h"
@@ -38,12 +38,7 @@ void write_input(const fs::path& path, float flat = -1.0f) {
             for (int c = 0; c < 3; ++c)
                 px[(size_t(y) * kRes + x) * 3 + c] =
                     flat >= 0 ? flat : 0.5f + 0.3f * std::sin(0.15f * float(x * (c + 1)) + 0.1f * float(y));
-    auto out = OIIO::ImageOutput::create(path.string());
-    OIIO::ImageSpec spec(kRes, kRes, 3, OIIO::TypeDesc::FLOAT);
-    REQUIRE(out);
-    REQUIRE(out->open(path.string(), spec));
-    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
-    REQUIRE(out->close());
+    cl::test::write_float_image(path.string(), kRes, kRes, 3, px.data());
 }
 
 const char* kShader = R"(

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "../test_image_files.h"
 #include "eval/color.h"
 #include "eval/texture.h"
 #include "eval_test_util.h"
@@ -31,11 +32,7 @@ std::string write_grid_exr(const std::string& name) {
             p[0] = float(x), p[1] = float(y), p[2] = float(x + 10 * y);
         }
     std::string path = (temp_dir() / name).string();
-    auto out = OIIO::ImageOutput::create(path);
-    OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::FLOAT);
-    REQUIRE(out->open(path, spec));
-    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
-    out->close();
+    cl::test::write_float_image(path, w, h, 3, px.data());
     return path;
 }
 

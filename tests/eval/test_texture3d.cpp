@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../test_image_files.h"
 #include "eval/texture.h"
 #include "eval_test_util.h"
 
@@ -25,11 +26,7 @@ std::string write_ramp(const std::string& name, int w, int h) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) px.insert(px.end(), {float(x) / 8, float(y) / 8, float((x * y) % 5) / 8});
     const std::string path = (test::process_temp_dir("texture3d") / name).string();
-    auto out = OIIO::ImageOutput::create(path);
-    REQUIRE(out);
-    REQUIRE(out->open(path, OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT)));
-    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
-    out->close();
+    test::write_float_image(path, w, h, 3, px.data());
     return path;
 }
 

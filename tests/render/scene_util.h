@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
+#include "../test_image_files.h"
 #include "frontend/frontend.h"
 #include "render/closure_plan.h"
 #include "render/material_loader.h"
@@ -49,11 +49,8 @@ inline std::string write_rgb_exr(const std::string& name, int w, int h, const st
     auto dir = std::filesystem::temp_directory_path() / "cl_test_render";
     std::filesystem::create_directories(dir);
     const std::string file = (dir / name).string();
-    auto out = OIIO::ImageOutput::create(file);
-    REQUIRE(out);
-    REQUIRE(out->open(file, OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT)));
-    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, texels.data()));
-    out->close();
+    REQUIRE(texels.size() == size_t(w) * size_t(h) * 3);
+    write_float_image(file, w, h, 3, texels.data());
     return file;
 }
 
