@@ -44,9 +44,10 @@ int run_check(const std::vector<std::string>& files, bool verbose) {
                    "+ opaque and {} composite cells; every replacement is a normal form\n",
                    path, rs->target, rs->rules.size(), rs->states.size(), rs->options.size(), leaves, cells);
         // Whether the rewriter runs the programs compiled in at build time or
-        // interprets them (compiled_rules.h): a TD's edit of a shipped file interprets.
+        // interprets them (compiled_rules.h): an edit of a formula's shape interprets; the
+        // compiled code reads this file's constants.
         const std::string_view compiled = rw::attach_compiled_programs(*rs);
-        if (!compiled.empty()) fmt::print("  programs: compiled in (built from rules/{}.rules)\n", compiled);
+        if (!compiled.empty()) fmt::print("  programs: compiled in (those of rules/{}.rules, with this file's constants)\n", compiled);
         else fmt::print("  programs: interpreted (no rule set compiled in has these programs)\n");
         if (verbose) {
             for (size_t s = 0; s < rs->states.size(); ++s) fmt::print("  normal {}\n", rw::state_pattern(*rs, int(s)));

@@ -9,6 +9,9 @@
 // A rule file stays plain text that a TD edits without recompiling: load_rule_set
 // attaches the compiled functions only when the file's programs are, bit for bit, the
 // ones compiled in (program_fingerprint), and otherwise the evaluator interprets them.
+// The compiled code reads the constants from the loaded file, so an edit that changes
+// only a constant's value keeps it (unless the new value merges with another constant
+// of the file, which moves the others); one that changes a formula's shape interprets.
 #include <cstddef>
 #include <cstdint>
 #include <string>

@@ -330,8 +330,9 @@ public:
     uint64_t program_id = 0;
     // The programs compiled to C++ at build time (compiled_rules.h), by the pcode index
     // of their first instruction: set by load_rule_set when the rule file's programs
-    // are those of a shipped rule set, bit for bit (a TD's edit makes them differ, and
-    // the evaluator interprets them). Cleared by every build of the programs.
+    // are those of a shipped rule set, bit for bit (an edit of a formula's shape makes
+    // them differ, and the evaluator interprets them; the compiled code reads constants
+    // from this rule set). Cleared by every build of the programs.
     std::vector<CompiledProgram> compiled;
     CompiledProgram compiled_program(uint32_t begin) const {
         return begin < compiled.size() ? compiled[begin] : nullptr;

@@ -3,8 +3,6 @@
 // the one compiled in, even by one constant, is interpreted.
 #include <catch2/catch.hpp>
 
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "fast_path_check.h"
@@ -23,13 +21,6 @@ const std::initializer_list<const char*> kExprs = {
     "generalized_schlick_bsdf(N, vector(0), color(1), color(0), u, u, color(u, v, 0.5), color(1), 5, \"ggx\")",
     "conductor_bsdf(N, vector(0), u, u, color(0.2, 0.9, 1.1), color(3.9, 2.4, 2.2), \"ggx\")",
     "v * transparent() + u * emission() + color(0.2, u, 0.1) * diffuse(N)"};
-
-std::string read_text(const std::string& path) {
-    std::ifstream f(path);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
 
 }  // namespace
 
@@ -68,18 +59,19 @@ TEST_CASE("compiled programs build the interpreter's arena, term for term") {
 }
 
 TEST_CASE("a rule file that differs from the compiled one is interpreted") {
-    const std::string path = rules_path_for_target("metallic_roughness");
-    const std::string text = read_text(path);
-    REQUIRE(!text.empty());
     SourceManager sm;
     Diagnostics diag(sm);
+    const auto shipped = sm.load(rules_path_for_target("metallic_roughness"));
+    REQUIRE(shipped);
+    const std::string text(sm.text(*shipped));
+    REQUIRE(!text.empty());
     // The same text under another name: the same programs, so the compiled code.
     auto same = compile_rule_set(sm.add("copy_of_metallic_roughness.rules", text), sm, diag);
     REQUIRE(same);
     REQUIRE(attach_compiled_programs(*same) == "metallic_roughness");
     REQUIRE(!same->compiled.empty());
-    // A TD's edit of one constant of a formula: other programs, interpreted, and the
-    // edit takes effect.
+    // A TD's edit of one constant of a formula that the optimiser folds into other
+    // constants: other programs, interpreted, and the edit takes effect.
     std::string edited = text;
     const std::string from = "func sheen_eavg(r) = 0.3612 *", to = "func sheen_eavg(r) = 0.5 *";
     const size_t at = edited.find(from);
@@ -107,4 +99,36 @@ TEST_CASE("a rule file that differs from the compiled one is interpreted") {
     // 0.3612 -> 0.5 scales the sheen albedo, and so the base colour, by 0.5 / 0.3612.
     REQUIRE(cb[0] == Approx(ca[0] * 0.5 / 0.3612).epsilon(1e-5));
     REQUIRE(ca[0] > 0.05f);
+}
+
+TEST_CASE("an edit of a constant's value keeps the compiled programs, which read it") {
+    SourceManager sm;
+    Diagnostics diag(sm);
+    const auto shipped = sm.load(rules_path_for_target("diffuse"));
+    REQUIRE(shipped);
+    std::string edited(sm.text(*shipped));
+    const std::string from = "func burley_albedo(r) = 0.952948 +", to = "func burley_albedo(r) = 0.95 +";
+    const size_t at = edited.find(from);
+    REQUIRE(at != std::string::npos);
+    edited.replace(at, from.size(), to);
+    auto same = compile_rule_set(*shipped, sm, diag);
+    auto changed = compile_rule_set(sm.add("edited_diffuse.rules", edited), sm, diag);
+    REQUIRE(same);
+    REQUIRE(changed);
+    // The same instructions on other constants: the compiled code, run on the new value.
+    // (A value that another constant of the file already has would merge the two, and
+    // so change the programs' layout: that file is interpreted.)
+    REQUIRE(!changed->compiled.empty());
+    REQUIRE(program_fingerprint(*changed) == program_fingerprint(*same));
+    auto m = load_expression("burley_diffuse_bsdf(N, color(1), 0)", sm, diag);
+    REQUIRE(m);
+    float a[3], b[3];
+    RewriteResult ra = rewrite(*m, *same), rb = rewrite(*m, *changed);
+    REQUIRE(ra.form.fields[0].term != kNoTerm);
+    REQUIRE(rb.form.fields[0].term != kNoTerm);
+    REQUIRE(ra.material.const_value(ra.form.fields[0].term, a));
+    REQUIRE(rb.material.const_value(rb.form.fields[0].term, b));
+    // At roughness 0 the albedo is the constant itself.
+    CHECK(a[0] == Approx(0.952948f).epsilon(1e-5));
+    CHECK(b[0] == Approx(0.95f).epsilon(1e-5));
 }
